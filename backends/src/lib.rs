@@ -23,6 +23,7 @@
 pub mod error;
 pub mod options;
 pub mod report;
+pub mod tighten;
 
 #[cfg(feature = "clarabel")]
 pub mod bnb;
@@ -32,6 +33,7 @@ pub mod highs;
 pub use error::BackendError;
 pub use options::{BnbSettings, HighsSettings, Progress, ProgressCallback, SolveOptions};
 pub use report::{SolveReport, Status};
+pub use tighten::{Range, RangeQuery, TightenStats};
 
 use mico_dsl::{lower, LowerOptions, Model, StandardForm};
 use std::fmt;
@@ -43,6 +45,18 @@ pub trait Backend: Send + Sync {
     fn name(&self) -> &'static str;
     /// Solves `form`. Limits, gaps and threads come from `opts`.
     fn solve(&self, form: &StandardForm, opts: &SolveOptions) -> Result<SolveReport, BackendError>;
+
+    /// The range of each query's column over the continuous relaxation of `form`, case by
+    /// case (optimisation-based bound tightening; see [`tighten`]). `opts.time_limit` bounds
+    /// the whole call. The default solves one LP per side and case with [`Backend::solve`].
+    fn relaxation_ranges(
+        &self,
+        form: &StandardForm,
+        queries: &[RangeQuery],
+        opts: &SolveOptions,
+    ) -> Result<(Vec<Range>, TightenStats), BackendError> {
+        tighten::relaxation_ranges_by_solves(self, form, queries, opts)
+    }
 }
 
 /// The backends mico knows, whether or not compiled in.

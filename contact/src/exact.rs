@@ -4,7 +4,11 @@
 //! A loop around any backend (a spatial branch-and-bound on the bilinear terms, written as
 //! successive refinement): solve the relaxation; if it is infeasible the exact problem is
 //! infeasible (`proven_infeasible`); if its plan passes the verifier it is `verified`, with the
-//! bracket *relaxation bound ≤ exact optimum ≤ plan cost*; otherwise split, for every bilinear
+//! bracket *relaxation bound ≤ exact optimum ≤ plan cost*; if not, try *polishing* (the exact
+//! problem at the plan's discrete choices and contact locations, a convex QP). When that fails
+//! too, the first time, tighten the bounds of the bilinear factors from the physics
+//! ([`crate::tighten`]: OBBT over the finger's facet cases, which can itself prove
+//! infeasibility) and solve again; after that, split, for every bilinear
 //! term whose residual `|w − u·v|` exceeds the tolerance, the piece of `u` that holds the plan's
 //! value at that value — the envelope is exact along `u = u*`, so the same plan cannot come
 //! back — add a tangent facet to the table-friction polygon wherever a resting vertex's force
@@ -15,6 +19,7 @@ use crate::formulation::formulate;
 use crate::kinematics::{ContactMode, ContactSupport};
 use crate::planner::{to_solution, Plan, PlanError, PlanOptions, Prepared};
 use crate::scene::Scene;
+use crate::tighten::tighten_factors;
 use crate::verdict::Verdict;
 use crate::verify::verify;
 use mico_dsl::{lower, BilinearId, LinearConstraint, LowerError, Partition};
@@ -27,11 +32,14 @@ pub struct ExactOptions {
     pub tolerance: f64,
     /// Largest number of refinement rounds.
     pub max_rounds: u32,
+    /// Passes of bound tightening of the torque factors before the first solve (0: none);
+    /// see [`crate::tighten`].
+    pub tighten_passes: usize,
 }
 
 impl Default for ExactOptions {
     fn default() -> Self {
-        ExactOptions { tolerance: 1e-6, max_rounds: 50 }
+        ExactOptions { tolerance: 1e-6, max_rounds: 50, tighten_passes: 2 }
     }
 }
 
@@ -61,6 +69,8 @@ pub fn plan_exact(scene: &Scene, opts: &PlanOptions, exact: &ExactOptions) -> Re
     let mut exact_bound: Option<f64> = None;
     let mut nodes = 0;
     let mut round = 0u32;
+    let mut tightened = exact.tighten_passes == 0;
+    let deadline = opts.solve.time_limit.map(|l| start + l);
     loop {
         let mut solve = opts.solve.clone();
         if let Some(limit) = opts.solve.time_limit {
@@ -107,7 +117,7 @@ pub fn plan_exact(scene: &Scene, opts: &PlanOptions, exact: &ExactOptions) -> Re
         }
         // Try the exact problem at the plan's contact locations before refining.
         if let Some(values) = &plan.report.values {
-            if let Some(mut polished) = polish(scene, &contact, values, opts, &solve)? {
+            if let Some(mut polished) = polish(scene, &contact, values, opts, &solve, deadline)? {
                 nodes += polished.report.nodes;
                 let worst = polished.verification.as_ref().map(|v| v.worst_torque_residual());
                 // The relaxation's bound is the exact model's lower bound; the status is the
@@ -125,6 +135,19 @@ pub fn plan_exact(scene: &Scene, opts: &PlanOptions, exact: &ExactOptions) -> Re
         let out_of_time = opts.solve.time_limit.is_some_and(|l| start.elapsed() >= l);
         if round >= exact.max_rounds || out_of_time || !plan.report.status.is_decided() {
             return Ok(finish(plan, Verdict::Undecided, round, worst, exact_bound, start, nodes));
+        }
+        if !tightened {
+            // The plan uses the envelopes' slack: before refining, derive the factors' bounds
+            // from the physics (OBBT over facet cases) and solve again over the tighter box.
+            tightened = true;
+            let t = tighten_factors(&mut contact, opts.backend, &opts.lower, &solve, exact.tighten_passes)?;
+            if let Some(why) = t.infeasible {
+                let prepared = Prepared { contact, form: None, presolve_infeasible: Some(why) };
+                let plan = crate::planner::solve_prepared(scene, &prepared, opts)?;
+                return Ok(finish(plan, Verdict::ProvenInfeasible, round + 1, None, exact_bound, start, nodes));
+            }
+            round += 1;
+            continue;
         }
         // Refine where the plan sits.
         let values = plan.report.values.clone().unwrap_or_default();
@@ -168,6 +191,7 @@ fn polish(
     values: &[f64],
     opts: &PlanOptions,
     solve: &mico_backends::SolveOptions,
+    deadline: Option<Instant>,
 ) -> Result<Option<Plan>, PlanError> {
     let mut fixed = contact.clone();
     let model = &mut fixed.model;
@@ -189,13 +213,22 @@ fn polish(
     // With every choice fixed the model is a convex QP; the only relaxation left is the
     // table-friction polygon, tightened by tangent cuts of the exact disc (Kelley) until the
     // plan verifies or the cuts stop helping.
+    let mut solve = solve.clone();
     for _ in 0..POLISH_DISC_ROUNDS {
+        // Every QP gets only the time left, so polishing ends within the limit.
+        if let Some(d) = deadline {
+            let left = d.saturating_duration_since(Instant::now());
+            if left.is_zero() {
+                return Ok(None);
+            }
+            solve.time_limit = Some(left);
+        }
         let form = match lower(&fixed.model, &opts.lower) {
             Ok(l) => l.form,
             Err(LowerError::Infeasible { .. }) => return Ok(None),
             Err(e) => return Err(e.into()),
         };
-        let mut report = opts.backend.instance()?.solve(&form, solve)?;
+        let mut report = opts.backend.instance()?.solve(&form, &solve)?;
         let Some(x) = report.values.clone() else { return Ok(None) };
         report.attach_check(&fixed.model, &form)?;
         let solution = to_solution(scene, &fixed, &report, Some(&form));

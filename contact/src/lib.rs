@@ -28,6 +28,7 @@ pub mod planner;
 pub mod render;
 pub mod scene;
 pub mod solution;
+pub mod tighten;
 pub mod verdict;
 pub mod verify;
 

@@ -36,6 +36,7 @@ pub(crate) mod callback;
 pub(crate) mod driver;
 pub(crate) mod milp;
 pub(crate) mod oa;
+pub(crate) mod ranges;
 pub(crate) mod status;
 pub(crate) mod tangent_cuts;
 
@@ -80,6 +81,16 @@ impl Backend for HighsBackend {
         notes.append(&mut report.notes);
         report.notes = notes;
         Ok(report)
+    }
+
+    fn relaxation_ranges(
+        &self,
+        form: &StandardForm,
+        queries: &[crate::RangeQuery],
+        opts: &SolveOptions,
+    ) -> Result<(Vec<crate::Range>, crate::TightenStats), BackendError> {
+        validate_form(form)?;
+        ranges::relaxation_ranges(form, queries, opts)
     }
 }
 
