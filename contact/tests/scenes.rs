@@ -40,7 +40,9 @@ fn every_scene_file_loads() {
     let dir = scenes_dir();
     let mut files = toml_files(&dir);
     files.extend(toml_files(&dir.join("examples")));
-    assert!(files.len() >= 18, "{files:?}");
+    files.extend(toml_files(&dir.join("scaling")));
+    files.extend(toml_files(&dir.join("fingers")));
+    assert!(files.len() >= 23, "{files:?}");
     for f in files {
         let s = Scene::load(&f).unwrap_or_else(|e| panic!("{e}"));
         assert!(s.steps() >= 3);

@@ -7,7 +7,7 @@
 //!
 //! Written per facet with disaggregated weights, an equivalent and tighter form of the paper's
 //! convex combinations: the contact point is `a_f + s_f·e_f` with `0 ≤ s_f ≤ T_f`, the force is
-//! `R(θ)·Σ_f (α_f1·γ_f1 + α_f2·γ_f2)` with `0 ≤ α_f1 + α_f2 ≤ √2·F·T_f`, so an unassigned facet
+//! `R(θ)·Σ_f (α_f1·γ_f1 + α_f2·γ_f2)` with `0 ≤ α_f1 + α_f2 ≤ A_f·T_f` (A_f the largest normal part the force limit allows on the facet), so an unassigned facet
 //! carries neither point nor force (CT4 follows), an assigned one keeps the scene's
 //! `finger_facet_margin` from the facet's ends (`margin·T_f ≤ s_f ≤ (1 − margin)·T_f`), and
 //! `T_f = 1 ⇒ p = q + R(θ)(a_f + s_f·e_f)` is an indicator whose big-M the DSL derives from
@@ -28,7 +28,6 @@ pub fn add(m: &mut Model, scene: &Scene, h: &Handles) -> Result<(), ModelError> 
             let mut fy = LinExpr::new();
             for v in &fv.facets {
                 let facet = scene.world_facet(t, v.facet);
-                let amax = h.alpha_max;
                 // No point and no force off the facet (CT4 by construction); on it, the point
                 // keeps the scene's margin from the facet's ends.
                 let (lo, hi) = (margin, 1.0 - margin);
@@ -37,7 +36,7 @@ pub fn add(m: &mut Model, scene: &Scene, h: &Handles) -> Result<(), ModelError> 
                     m.add(constraint!(v.s >= lo * v.contact, name = format!("ct3_m[{c}][{t}][{}]", v.facet)))?;
                 }
                 m.add(constraint!(
-                    v.alpha1 + v.alpha2 <= amax * v.contact,
+                    v.alpha1 + v.alpha2 <= v.alpha_sum_max * v.contact,
                     name = format!("ct4[{c}][{t}][{}]", v.facet)
                 ))?;
                 // T_f ⇒ p = q + R(a_f + s·e_f): the world facet starts at q + R·a_f.

@@ -10,7 +10,8 @@
 //!   split at zero (2M cells), the lever bounded by the rotated object's bounding box.
 //! - **Body** (default): `τ = Σ_f (α_f1·(a_f×γ_f1) + α_f2·(a_f×γ_f2)) + w`, `w = σ·L`, with
 //!   `σ = Σ_f s_f ∈ [0, 1]` and `L = Σ_f |e_f|(α_f1 + α_f2) ≥ 0`; exact because `e_f × γ = |e_f|`
-//!   for both rays of a counter-clockwise polygon and at most one facet is active.
+//!   for both rays of a counter-clockwise polygon and at most one facet is active. `L ≤ max_f |e_f|·A_f`
+//!   with `A_f` the largest normal part the force limit allows on facet f.
 
 use super::variables::{Handles, TorqueVars};
 use super::TorqueForm;
@@ -28,7 +29,6 @@ pub fn add(
     pieces: usize,
 ) -> Result<(), ModelError> {
     let obj = scene.object();
-    let max_edge = obj.finger_facets().iter().map(|&f| obj.facet(f).length()).fold(0.0, f64::max);
     for t in 0..h.fingers.len() {
         let pose = scene.trajectory().poses()[t];
         for c in 0..h.fingers[t].len() {
@@ -36,7 +36,11 @@ pub fn add(
             let tag = |n: &str| format!("{n}[{c}][{t}]");
             let vars = match form {
                 TorqueForm::Body => {
-                    let l_max = max_edge * h.alpha_max;
+                    // L within the largest normal part the force limit allows, times |e|. The
+                    // lever keeps [0, 1] and uniform pieces: bounding it by 1 − margin, or
+                    // splitting only the contact range [margin, 1 − margin], moved the pieces and
+                    // cost nodes on the problem set (measured, BENCHMARKS.md).
+                    let l_max = fv.facets.iter().map(|v| obj.facet(v.facet).length() * v.alpha_sum_max).fold(0.0, f64::max);
                     let sigma = m.add_var(VarSpec::continuous(0.0, 1.0).named(tag("sigma")))?;
                     let lever_force = m.add_var(VarSpec::continuous(0.0, l_max).named(tag("L")))?;
                     let w = m.add_var(VarSpec::continuous(0.0, l_max).named(tag("w")))?;
@@ -54,7 +58,8 @@ pub fn add(
                     m.add(constraint!(lever_force == l_sum, name = tag("L_def")))?;
                     m.add(constraint!(fv.tau == tau, name = tag("tau_def")))?;
                     let bilinear = m.add(
-                        constraint!(w == sigma * lever_force, name = tag("ct8"), pieces = pieces).form(mccormick),
+                        constraint!(w == sigma * lever_force, name = tag("ct8"), pieces = pieces)
+                            .form(mccormick),
                     )?;
                     TorqueVars::Body { sigma, lever_force, w, bilinear }
                 }
@@ -101,3 +106,4 @@ pub fn add(
     }
     Ok(())
 }
+

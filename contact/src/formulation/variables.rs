@@ -25,6 +25,9 @@ pub struct FacetVars {
     pub alpha1: Var,
     /// Weight of the cone ray `n − μ·t`.
     pub alpha2: Var,
+    /// Largest `α₁ + α₂` (the force's normal part) that the finger's force limit allows on
+    /// this facet at this step ([`crate::friction::FrictionCone::weight_bounds`]).
+    pub alpha_sum_max: f64,
 }
 
 /// The torque surrogate's variables, by form.
@@ -134,19 +137,25 @@ pub fn create(m: &mut Model, scene: &Scene, opts: &FormulationOptions) -> Result
             let fx = var(m, tag("fx"), -f_max, f_max)?;
             let fy = var(m, tag("fy"), -f_max, f_max)?;
             let mut facets = Vec::new();
+            // β ≤ 2·min(α₁, α₂) on the one active facet.
+            let mut beta_max = 0.0f64;
             for &f in scene.object().finger_facets() {
                 let ftag = |n: &str| format!("{n}[{c}][{t}][{f}]");
+                // The cone's weights are bounded by the force components' limit, exactly.
+                let wb = scene.finger_cone(t, f).weight_bounds(f_max);
+                beta_max = beta_max.max(2.0 * wb.alpha1.min(wb.alpha2));
                 facets.push(FacetVars {
                     facet: f,
                     contact: binary(m, ftag("T"))?,
                     s: var(m, ftag("s"), 0.0, 1.0)?,
-                    alpha1: var(m, ftag("a1"), 0.0, alpha_max)?,
-                    alpha2: var(m, ftag("a2"), 0.0, alpha_max)?,
+                    alpha1: var(m, ftag("a1"), 0.0, wb.alpha1)?,
+                    alpha2: var(m, ftag("a2"), 0.0, wb.alpha2)?,
+                    alpha_sum_max: wb.sum,
                 });
             }
             let regions =
                 (0..scene.regions().len()).map(|r| binary(m, format!("R[{c}][{t}][{r}]"))).collect::<Result<_, _>>()?;
-            let beta = if opts.cost.margin { Some(var(m, tag("beta"), 0.0, 2.0 * alpha_max)?) } else { None };
+            let beta = if opts.cost.margin { Some(var(m, tag("beta"), 0.0, beta_max)?) } else { None };
             let tau = var(m, tag("tau"), -tau_max, tau_max)?;
             row.push(FingerVars { px, py, fx, fy, facets, regions, beta, tau, torque: TorqueVars::None });
         }
