@@ -142,7 +142,8 @@ mod tests {
     fn weight_bounds_are_attained_and_never_exceeded() {
         // A rotated cone: compare with a dense grid over the weights.
         let th: f64 = 0.4;
-        let c = FrictionCone { normal: Vec2::new(th.cos(), th.sin()), tangent: Vec2::new(-th.sin(), th.cos()), mu: 0.5 };
+        let c =
+            FrictionCone { normal: Vec2::new(th.cos(), th.sin()), tangent: Vec2::new(-th.sin(), th.cos()), mu: 0.5 };
         let b = c.weight_bounds(1.0);
         let [g1, g2] = c.rays();
         let (mut m1, mut m2, mut ms) = (0.0f64, 0.0f64, 0.0f64);

@@ -92,6 +92,10 @@ pub struct Args {
     /// Exact mode: bilinear residual (N·m) above which an envelope is refined.
     #[arg(long, default_value_t = 1e-6)]
     tolerance: f64,
+    /// Exact mode: passes of bound tightening of the torque factors (OBBT over the facet
+    /// cases) when the first plan neither verifies nor polishes; 0 turns it off.
+    #[arg(long, default_value_t = ExactOptions::default().tighten_passes)]
+    tighten_passes: usize,
 }
 
 fn create(path: &Path) -> Result<BufWriter<File>, String> {
@@ -116,7 +120,11 @@ pub fn run(a: Args) -> CliResult {
         return Err(format!("--tolerance {} is invalid: expected a positive number of N·m", a.tolerance).into());
     }
     let (plan, exact) = if a.exact {
-        let e = plan_exact(&scene, &opts, &ExactOptions { tolerance: a.tolerance, ..ExactOptions::default() })?;
+        let e = plan_exact(
+            &scene,
+            &opts,
+            &ExactOptions { tolerance: a.tolerance, tighten_passes: a.tighten_passes, ..ExactOptions::default() },
+        )?;
         let summary = (e.verdict, e.rounds, e.seconds);
         (e.plan, Some(summary))
     } else {

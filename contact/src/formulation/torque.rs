@@ -40,7 +40,8 @@ pub fn add(
                     // lever keeps [0, 1] and uniform pieces: bounding it by 1 − margin, or
                     // splitting only the contact range [margin, 1 − margin], moved the pieces and
                     // cost nodes on the problem set (measured, BENCHMARKS.md).
-                    let l_max = fv.facets.iter().map(|v| obj.facet(v.facet).length() * v.alpha_sum_max).fold(0.0, f64::max);
+                    let l_max =
+                        fv.facets.iter().map(|v| obj.facet(v.facet).length() * v.alpha_sum_max).fold(0.0, f64::max);
                     let sigma = m.add_var(VarSpec::continuous(0.0, 1.0).named(tag("sigma")))?;
                     let lever_force = m.add_var(VarSpec::continuous(0.0, l_max).named(tag("L")))?;
                     let w = m.add_var(VarSpec::continuous(0.0, l_max).named(tag("w")))?;
@@ -58,8 +59,7 @@ pub fn add(
                     m.add(constraint!(lever_force == l_sum, name = tag("L_def")))?;
                     m.add(constraint!(fv.tau == tau, name = tag("tau_def")))?;
                     let bilinear = m.add(
-                        constraint!(w == sigma * lever_force, name = tag("ct8"), pieces = pieces)
-                            .form(mccormick),
+                        constraint!(w == sigma * lever_force, name = tag("ct8"), pieces = pieces).form(mccormick),
                     )?;
                     TorqueVars::Body { sigma, lever_force, w, bilinear }
                 }
@@ -106,4 +106,3 @@ pub fn add(
     }
     Ok(())
 }
-
