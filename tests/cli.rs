@@ -143,3 +143,44 @@ fn exact_mode_proves_a_one_finger_pivot_infeasible() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(String::from_utf8_lossy(&o.stdout).contains("proven_infeasible"));
 }
+
+#[test]
+fn print_bounds_lists_real_big_m_rows_and_envelopes() {
+    use mico::contact::formulation::{formulate, FormulationOptions};
+    use mico::contact::Scene;
+    use mico::dsl::{lower, LowerOptions};
+    let path = root().join("contact/scenes/block_slide_1f.toml");
+    let o = mico(&["solve", path.to_str().unwrap(), "--time-limit", "30", "--print-bounds"]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{stdout}{}", String::from_utf8_lossy(&o.stderr));
+    // The table comes before the solve's summary.
+    let table_at = stdout.find("big-M (").unwrap_or_else(|| panic!("no big-M table in:\n{stdout}"));
+    assert!(table_at < stdout.find("status ").unwrap_or(0), "{stdout}");
+
+    // The same numbers as the library's lowering of the same model (the CLI's defaults).
+    let scene = Scene::load(&path).unwrap();
+    let cm = formulate(&scene, &FormulationOptions { branching_priorities: true, ..Default::default() }).unwrap();
+    let l = lower(&cm.model, &LowerOptions::default()).unwrap();
+    assert!(stdout.contains(&format!("big-M ({} sides)", l.big_m.len())), "{stdout}");
+    let rec = l.big_m.iter().find(|r| r.row.starts_with("ct7[0][2]") && r.used > 0.0).expect("a CT7 big-M");
+    let line = stdout.lines().find(|s| s.trim_start().starts_with(&format!("{} ", rec.row))).unwrap_or_else(|| {
+        panic!("row {} missing from:\n{stdout}", rec.row);
+    });
+    let binary = &l.form.columns[rec.binary].name;
+    assert!(binary.starts_with("R[0][2]"), "{binary}");
+    assert!(line.contains(binary.as_str()) && line.contains(&format!("{:.5e}", rec.used)), "{line}");
+    assert!(line.contains("bounds: aᵀx ∈"), "{line}");
+
+    assert!(stdout.contains(&format!("McCormick envelopes ({})", l.form.bilinears.len())), "{stdout}");
+    let b = &l.form.bilinears[0];
+    let w = &l.form.columns[b.w].name;
+    let env = stdout.lines().find(|s| s.trim_start().starts_with(&format!("{w} "))).expect("envelope line");
+    let breaks: Vec<String> = b.envelope.u_breaks.iter().map(|x| format!("{x:.5e}")).collect();
+    assert_eq!(breaks.len(), scene.model().mccormick_pieces + 1);
+    assert!(env.contains(&breaks.join(", ")), "{env}");
+    assert!(env.contains(&l.form.columns[b.u].name) && env.contains(&l.form.columns[b.v].name), "{env}");
+
+    // Without the flag, no table.
+    let o = mico(&["solve", path.to_str().unwrap(), "--time-limit", "30"]);
+    assert!(!String::from_utf8_lossy(&o.stdout).contains("big-M ("));
+}

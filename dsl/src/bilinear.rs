@@ -65,6 +65,8 @@ pub struct Bilinear {
     pub form: McCormickForm,
     /// Optional name.
     pub name: Option<String>,
+    /// Branching priority of the cell binaries (higher first; default 0).
+    pub priority: i32,
 }
 
 impl Bilinear {
@@ -78,6 +80,7 @@ impl Bilinear {
             split_v_at_zero: false,
             form: McCormickForm::default(),
             name: None,
+            priority: 0,
         }
     }
 
@@ -108,6 +111,12 @@ impl Bilinear {
     /// The same constraint with a name.
     pub fn named(mut self, name: impl Into<String>) -> Self {
         self.name = Some(name.into());
+        self
+    }
+
+    /// Branching priority of the generated cell binaries (see [`crate::VarSpec::priority`]).
+    pub fn priority(mut self, priority: i32) -> Self {
+        self.priority = priority;
         self
     }
 }

@@ -104,7 +104,7 @@ impl Model {
         }
         let v = Var(index);
         self.var_names.insert(name.clone(), v);
-        self.vars.push(VarData { name, kind: spec.kind, lb, ub });
+        self.vars.push(VarData { name, kind: spec.kind, lb, ub, priority: spec.priority });
         Ok(v)
     }
 
@@ -168,6 +168,13 @@ impl Model {
         Ok(())
     }
 
+    /// Sets a variable's branching priority (higher first; see [`VarSpec::priority`]).
+    pub fn set_priority(&mut self, v: Var, priority: i32) -> Result<(), ModelError> {
+        self.check_var("set_priority", v)?;
+        self.vars[v.0].priority = priority;
+        Ok(())
+    }
+
     /// Number of variables.
     pub fn num_vars(&self) -> usize {
         self.vars.len()
@@ -219,6 +226,16 @@ impl Model {
             self.bilinears[id.0].partition = old;
             return Err(e);
         }
+        Ok(())
+    }
+
+    /// Sets the branching priority of a bilinear equality's cell binaries (see
+    /// [`Bilinear::priority`]).
+    pub fn set_bilinear_priority(&mut self, id: BilinearId, priority: i32) -> Result<(), ModelError> {
+        let count = self.bilinears.len();
+        let b =
+            self.bilinears.get_mut(id.0).ok_or(ModelError::UnknownHandle { what: "bilinear", index: id.0, count })?;
+        b.priority = priority;
         Ok(())
     }
 

@@ -59,6 +59,9 @@ pub struct VarData {
     pub lb: f64,
     /// Upper bound, possibly `+inf`.
     pub ub: f64,
+    /// Branching priority (higher is branched first; 0 when none was given).
+    #[serde(default)]
+    pub priority: i32,
 }
 
 /// A description of a variable to add: kind, bounds and an optional name.
@@ -83,12 +86,14 @@ pub struct VarSpec {
     pub ub: f64,
     /// Name, or `None` for a generated one.
     pub name: Option<String>,
+    /// Branching priority for branch-and-bound backends (higher first; default 0).
+    pub priority: i32,
 }
 
 impl VarSpec {
     /// A continuous variable in `[lb, ub]` (either may be infinite).
     pub fn continuous(lb: f64, ub: f64) -> Self {
-        VarSpec { kind: VarKind::Continuous, lb, ub, name: None }
+        VarSpec { kind: VarKind::Continuous, lb, ub, name: None, priority: 0 }
     }
 
     /// A continuous variable with no bounds.
@@ -103,17 +108,32 @@ impl VarSpec {
 
     /// A binary variable.
     pub fn binary() -> Self {
-        VarSpec { kind: VarKind::Binary, lb: 0.0, ub: 1.0, name: None }
+        VarSpec { kind: VarKind::Binary, lb: 0.0, ub: 1.0, name: None, priority: 0 }
     }
 
     /// A general integer variable in `[lb, ub]`.
     pub fn integer(lb: f64, ub: f64) -> Self {
-        VarSpec { kind: VarKind::Integer, lb, ub, name: None }
+        VarSpec { kind: VarKind::Integer, lb, ub, name: None, priority: 0 }
     }
 
     /// The same specification with a name.
     pub fn named(mut self, name: impl Into<String>) -> Self {
         self.name = Some(name.into());
+        self
+    }
+
+    /// The same specification with a branching priority: backends that honour priorities
+    /// ([`crate::StandardForm::priorities`]) branch on fractional columns of the highest
+    /// priority first. Meaningful for integer variables; ignored by backends without priorities.
+    ///
+    /// ```
+    /// use mico_dsl::{Model, VarSpec};
+    /// let mut m = Model::new("demo");
+    /// let z = m.add_var(VarSpec::binary().priority(2)).unwrap();
+    /// assert_eq!(m.var(z).priority, 2);
+    /// ```
+    pub fn priority(mut self, priority: i32) -> Self {
+        self.priority = priority;
         self
     }
 }

@@ -7,9 +7,9 @@ use quote::{format_ident, quote};
 use syn::{BinOp, Error, Expr, ExprLit, ExprUnary, Ident, Lit, LitFloat, Result, UnOp};
 
 /// Every option key, in the order they are documented.
-const KEYS: &[&str] = &["name", "pieces", "breakpoints", "split_v_at_zero", "form", "big_m", "reason"];
+const KEYS: &[&str] = &["name", "pieces", "breakpoints", "split_v_at_zero", "form", "priority", "big_m", "reason"];
 /// Options that only a bilinear equality `w == u * v` takes.
-const BILINEAR_KEYS: &[&str] = &["pieces", "breakpoints", "split_v_at_zero", "form"];
+const BILINEAR_KEYS: &[&str] = &["pieces", "breakpoints", "split_v_at_zero", "form", "priority"];
 
 /// The path of the `mico-dsl` crate as seen from the crate being compiled.
 pub fn dsl_path() -> TokenStream {
@@ -121,7 +121,7 @@ pub fn expand(input: Input, dsl: &TokenStream) -> Result<TokenStream> {
                 let method = Ident::new("named", span);
                 quote!(.#method(#value))
             }
-            "pieces" | "breakpoints" | "split_v_at_zero" => {
+            "pieces" | "breakpoints" | "split_v_at_zero" | "priority" => {
                 let method = &opt.key;
                 quote!(.#method(#value))
             }

@@ -88,6 +88,7 @@ use proc_macro::TokenStream;
 /// | `breakpoints = b` | `w == u * v` | `.breakpoints(b)` |
 /// | `split_v_at_zero = yes` | `w == u * v` | `.split_v_at_zero(yes)` |
 /// | `form = f` | `w == u * v` | `.form(f)`; `Hull` and `BigM` alone mean `McCormickForm::Hull` / `::BigM` |
+/// | `priority = p` | `w == u * v` | `.priority(p)`: branching priority of the cell binaries |
 /// | `big_m = m, reason = r` | `z => …` | `.with_big_m(m, r)`; `big_m` without `reason` is an error |
 ///
 /// Each option may be given once. A bilinear-only option is an error unless the constraint is

@@ -1,11 +1,11 @@
 //! `mico bench [--backends highs,bnb] [--scenes DIR] [--repeat N] [--time-limit S] [--csv OUT.csv]
-//! [--formulations body,paper]`: the main job. Solves every scene with every compiled backend
+//! [--formulations body,paper] [--symmetry on,off,lex]`: the main job. Solves every scene with every compiled backend
 //! (and every listed formulation), then prints one table.
 //!
 //! Each combination runs `--repeat` times when its first run decided (a run stopped by the time
 //! limit is not repeated: its time is the limit); the table shows the median time.
 
-use super::solve::ModelArgs;
+use super::solve::{parse_symmetry, ModelArgs, Symmetry};
 use super::solver_args::time_limit;
 use super::CliResult;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -37,6 +37,9 @@ pub struct Args {
     /// Torque formulations to compare, comma-separated among `body`, `paper`.
     #[arg(long, value_delimiter = ',', default_value = "body")]
     formulations: Vec<String>,
+    /// Symmetry breaking to compare, comma-separated among `on`, `off`, `lex` (see `mico solve`).
+    #[arg(long, value_delimiter = ',', default_value = "on", value_parser = parse_symmetry)]
+    symmetry: Vec<Symmetry>,
     #[command(flatten)]
     model: ModelArgs,
     /// Exact mode (refine and polish until verified or proven infeasible).
@@ -55,6 +58,7 @@ pub fn default_scenes_dir() -> PathBuf {
 struct Row {
     scene: String,
     formulation: &'static str,
+    symmetry: &'static str,
     backend: &'static str,
     status: String,
     objective: Option<f64>,
@@ -113,7 +117,7 @@ pub fn run(a: Args) -> CliResult {
     }
     let scenes: Vec<Scene> = files.iter().map(Scene::load).collect::<Result<_, _>>()?;
 
-    let total = (scenes.len() * backends.len() * forms.len()) as u64;
+    let total = (scenes.len() * backends.len() * forms.len() * a.symmetry.len()) as u64;
     let bar = ProgressBar::new(total);
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} {elapsed_precise} {msg}")
@@ -121,10 +125,10 @@ pub fn run(a: Args) -> CliResult {
     );
     let mut rows = Vec::new();
     for scene in &scenes {
-        for &form in &forms {
+        for (&form, &symmetry) in forms.iter().flat_map(|f| a.symmetry.iter().map(move |s| (f, s))) {
             for &backend in &backends {
                 bar.set_message(format!("{} / {} / {}", scene.name(), form_name(form), backend));
-                let mut formulation = a.model.formulation();
+                let mut formulation = a.model.formulation_with(symmetry);
                 formulation.torque = form;
                 let opts = PlanOptions {
                     backend,
@@ -161,6 +165,7 @@ pub fn run(a: Args) -> CliResult {
                 rows.push(Row {
                     scene: scene.name().to_string(),
                     formulation: form_name(form),
+                    symmetry: symmetry.name(),
                     backend: backend.name(),
                     status: s.status.as_str().to_string(),
                     objective: s.objective,
@@ -202,9 +207,10 @@ fn table(rows: &[Row], repeat: usize, limit: f64) -> String {
     let _ = writeln!(s, "median of {repeat} runs for decided solves; per-solve time limit {limit} s");
     let _ = writeln!(
         s,
-        "{:<31} {:<5} {:<5} {:<10} {:>12} {:>12} {:>8} {:>8} {:>7} {:<17} {:>9} {:>6} {:>12}",
+        "{:<31} {:<5} {:<4} {:<5} {:<10} {:>12} {:>12} {:>8} {:>8} {:>7} {:<17} {:>9} {:>6} {:>12}",
         "scene",
         "form",
+        "sym",
         "back",
         "status",
         "objective",
@@ -220,9 +226,10 @@ fn table(rows: &[Row], repeat: usize, limit: f64) -> String {
     for r in rows {
         let _ = writeln!(
             s,
-            "{:<31} {:<5} {:<5} {:<10} {:>12} {:>12} {:>8} {:>8.3} {:>7} {:<17} {:>9} {:>6} {:>12}",
+            "{:<31} {:<5} {:<4} {:<5} {:<10} {:>12} {:>12} {:>8} {:>8.3} {:>7} {:<17} {:>9} {:>6} {:>12}",
             r.scene,
             r.formulation,
+            r.symmetry,
             r.backend,
             r.status,
             num(r.objective),
@@ -241,15 +248,16 @@ fn table(rows: &[Row], repeat: usize, limit: f64) -> String {
 
 fn csv(rows: &[Row]) -> String {
     let mut s = String::from(
-        "scene,formulation,backend,status,objective,bound,gap,median_seconds,nodes,columns,integers,rows,verdict,worst_torque_residual,refinement_rounds,exact_bound\n",
+        "scene,formulation,symmetry,backend,status,objective,bound,gap,median_seconds,nodes,columns,integers,rows,verdict,worst_torque_residual,refinement_rounds,exact_bound\n",
     );
     let o = |x: Option<f64>| x.map(|v| v.to_string()).unwrap_or_default();
     for r in rows {
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             r.scene,
             r.formulation,
+            r.symmetry,
             r.backend,
             r.status,
             o(r.objective),

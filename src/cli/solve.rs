@@ -1,15 +1,17 @@
 //! `mico solve SCENE.toml [--backend highs|bnb] [--time-limit S] [--gap G] [--json OUT.json]
-//! [--svg OUT.svg] [--animation OUT.svg] [--write-mps OUT.mps] [--write-lp OUT.lp]`
+//! [--svg OUT.svg] [--animation OUT.svg] [--write-mps OUT.mps] [--write-lp OUT.lp]
+//! [--symmetry on|off|lex] [--priorities on|off] [--print-bounds]`
 
 use super::solver_args::SolverArgs;
 use super::CliResult;
 use mico::contact::exact::{plan_exact, ExactOptions};
-use mico::contact::formulation::{CostTerms, FormulationOptions, TorqueForm};
+use mico::contact::formulation::{CostTerms, FormulationOptions, SymmetryOrder, TorqueForm};
 use mico::contact::planner::{prepare, solve_prepared, PlanOptions};
 use mico::contact::verdict::Verdict;
 use mico::contact::{render, Scene};
 use mico::dsl::io::{write_lp, write_mps};
-use mico::dsl::{LowerOptions, McCormickForm};
+use mico::dsl::lower::report::bounds_table;
+use mico::dsl::{lower, LowerOptions, McCormickForm};
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
@@ -31,6 +33,45 @@ pub struct ModelArgs {
     /// Override the scene's number of McCormick pieces.
     #[arg(long)]
     pub pieces: Option<usize>,
+    /// Branching priorities on the binaries (facets, then regions, then McCormick cells):
+    /// `on` or `off`. Only the `bnb` backend uses them; HiGHS takes none.
+    #[arg(long, default_value = "on", value_parser = parse_on_off)]
+    pub priorities: bool,
+}
+
+/// `on` / `off`.
+pub fn parse_on_off(s: &str) -> Result<bool, String> {
+    match s {
+        "on" => Ok(true),
+        "off" => Ok(false),
+        _ => Err(format!("`{s}`: expected `on` or `off`")),
+    }
+}
+
+/// A `--symmetry` value: `None` for off, else the order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Symmetry(pub Option<SymmetryOrder>);
+
+/// `--symmetry`: `off`, `on` (fingers ordered by their facet at the first step) or `lex`
+/// (also lexicographically over the first steps).
+pub fn parse_symmetry(s: &str) -> Result<Symmetry, String> {
+    match s {
+        "off" => Ok(Symmetry(None)),
+        "on" => Ok(Symmetry(Some(SymmetryOrder::FirstStep))),
+        "lex" => Ok(Symmetry(Some(SymmetryOrder::Lexicographic))),
+        _ => Err(format!("`{s}`: expected `on`, `off` or `lex`")),
+    }
+}
+
+impl Symmetry {
+    /// The name `--symmetry` takes for this choice.
+    pub fn name(self) -> &'static str {
+        match self.0 {
+            None => "off",
+            Some(SymmetryOrder::FirstStep) => "on",
+            Some(SymmetryOrder::Lexicographic) => "lex",
+        }
+    }
 }
 
 fn parse_torque(s: &str) -> Result<TorqueForm, String> {
@@ -57,6 +98,17 @@ impl ModelArgs {
             mccormick_form: self.mccormick,
             pieces: self.pieces,
             cost: self.cost,
+            branching_priorities: self.priorities,
+            ..FormulationOptions::default()
+        }
+    }
+
+    /// The formulation options with a symmetry-breaking choice.
+    pub fn formulation_with(&self, symmetry: Symmetry) -> FormulationOptions {
+        FormulationOptions {
+            symmetry_breaking: symmetry.0.is_some(),
+            symmetry_order: symmetry.0.unwrap_or_default(),
+            ..self.formulation()
         }
     }
 }
@@ -70,6 +122,13 @@ pub struct Args {
     solver: SolverArgs,
     #[command(flatten)]
     model: ModelArgs,
+    /// Symmetry breaking between interchangeable fingers: `on` (ordered by their facet at the
+    /// first step), `lex` (also lexicographically over the first steps) or `off`.
+    #[arg(long, default_value = "on", value_parser = parse_symmetry)]
+    symmetry: Symmetry,
+    /// Before solving, print every derived big-M and every McCormick envelope's ranges.
+    #[arg(long)]
+    print_bounds: bool,
     /// Write the plan as JSON.
     #[arg(long)]
     json: Option<PathBuf>,
@@ -102,8 +161,16 @@ pub fn run(a: Args) -> CliResult {
     let backend = a.solver.backend()?;
     let solve = a.solver.options()?;
     let scene = Scene::load(&a.scene)?;
-    let opts = PlanOptions { backend, solve, formulation: a.model.formulation(), ..PlanOptions::default() };
+    let formulation = a.model.formulation_with(a.symmetry);
+    let opts = PlanOptions { backend, solve, formulation, ..PlanOptions::default() };
     let prepared = prepare(&scene, &opts.formulation, &LowerOptions::default())?;
+    if a.print_bounds {
+        // `prepare` keeps only the form; lower again for the big-M records (cheap).
+        match lower(&prepared.contact.model, &LowerOptions::default()) {
+            Ok(l) => print!("{}", bounds_table(&l)),
+            Err(e) => println!("bounds: not derived, lowering stopped: {e}"),
+        }
+    }
     if let Some(form) = &prepared.form {
         if let Some(p) = &a.write_mps {
             write_mps(form, create(p)?)?;

@@ -13,6 +13,12 @@
 //! count, iteration counts). Statuses are mapped one by one (module `status`): "unbounded or
 //! infeasible" is resolved by solving the feasibility problem, never guessed.
 //!
+//! **Not passed to HiGHS:** branching priorities ([`mico_dsl::StandardForm::priorities`]) and
+//! SOS1 sets ([`mico_dsl::StandardForm::sos1`]). HiGHS 1.16 has neither (its C API's only
+//! "priorities" are for IIS computation and lexicographic objectives), so this backend ignores
+//! them: the group rows (`Σ z ≤ 1` / `= 1`) are ordinary rows it solves as such, and its own
+//! branching decides the order. Only the `bnb` backend honours priorities and SOS1 branching.
+//!
 //! ```
 //! use mico_backends::{solve_model, BackendKind, SolveOptions, Status};
 //! use mico_dsl::{LinearConstraint, LowerOptions, Model, VarSpec};

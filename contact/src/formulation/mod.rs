@@ -4,7 +4,8 @@
 //! [`variables`] (decision variables with bounds derived from the scene), [`dynamics`]
 //! (CT1–CT2), [`assignment`] (CT3–CT4), [`sticking`] (CT5), [`environment`] (CT6), [`regions`]
 //! (CT7), [`torque`] (CT8–CT9 through the DSL's bilinear construct) and [`cost`] (J).
-//! [`extract`] turns a solver's point back into a [`crate::Solution`].
+//! [`extract`] turns a solver's point back into a [`crate::Solution`]. Optional strengthening:
+//! [`symmetry`] (order interchangeable fingers) and [`priorities`] (branching priorities).
 //!
 //! No big-M constant appears here: every implication is an [`mico_dsl::Indicator`] whose M the
 //! DSL derives from variable bounds, and every bound is derived from the scene (workspace,
@@ -15,14 +16,17 @@ pub mod cost;
 pub mod dynamics;
 pub mod environment;
 pub mod extract;
+pub mod priorities;
 pub mod regions;
 pub mod sticking;
+pub mod symmetry;
 pub mod torque;
 pub mod variables;
 
 use crate::scene::Scene;
 use mico_dsl::{McCormickForm, Model, ModelError};
 use thiserror::Error;
+pub use symmetry::SymmetryOrder;
 pub use variables::{EnvironmentVars, FacetVars, FingerVars, Handles, TorqueVars};
 
 /// How the torque `(p − q) × λ` of a finger is relaxed.
@@ -85,6 +89,12 @@ pub struct FormulationOptions {
     pub pieces: Option<usize>,
     /// Cost terms.
     pub cost: CostTerms,
+    /// Order interchangeable fingers ([`symmetry`]), cutting off relabelled copies of plans.
+    pub symmetry_breaking: bool,
+    /// Which order [`symmetry`] imposes when `symmetry_breaking` is on.
+    pub symmetry_order: SymmetryOrder,
+    /// Give the binaries branching priorities ([`priorities`]: facets, regions, cells).
+    pub branching_priorities: bool,
 }
 
 impl Default for FormulationOptions {
@@ -94,6 +104,9 @@ impl Default for FormulationOptions {
             mccormick_form: McCormickForm::Hull,
             pieces: None,
             cost: CostTerms::default(),
+            symmetry_breaking: false,
+            symmetry_order: SymmetryOrder::default(),
+            branching_priorities: false,
         }
     }
 }
@@ -142,5 +155,11 @@ pub fn formulate(scene: &Scene, options: &FormulationOptions) -> Result<ContactM
     torque::add(&mut model, scene, &mut h, options.torque, options.mccormick_form, pieces)?;
     dynamics::add(&mut model, scene, &h)?;
     cost::set(&mut model, scene, &h, options.cost)?;
+    if options.symmetry_breaking {
+        symmetry::add(&mut model, &h, options.symmetry_order)?;
+    }
+    if options.branching_priorities {
+        priorities::set(&mut model, &h)?;
+    }
     Ok(ContactModel { model, handles: h, options: options.clone() })
 }

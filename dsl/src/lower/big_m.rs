@@ -57,6 +57,10 @@ pub struct BigMRecord {
     pub used: f64,
     /// The override's reason when a user value was used.
     pub reason: Option<String>,
+    /// Column of the indicator's binary.
+    pub binary: usize,
+    /// Value of the binary at which the constraint holds.
+    pub active_when: bool,
 }
 
 /// Why an indicator could not be lowered.
@@ -140,7 +144,15 @@ pub fn lower_indicator(
             Some(_) => (derived, Some("user M exceeded the bound-derived M and was replaced by it".to_string())),
             None => (derived, None),
         };
-        records.push(BigMRecord { row: row_name.clone(), side, derived, used, reason: reason.clone() });
+        records.push(BigMRecord {
+            row: row_name.clone(),
+            side,
+            derived,
+            used,
+            reason: reason.clone(),
+            binary: ind.binary,
+            active_when: ind.active_when,
+        });
         if derived <= 0.0 {
             continue; // holds for every z within the bounds
         }

@@ -16,6 +16,7 @@ pub mod groups;
 pub mod mccormick;
 pub mod objective;
 pub mod propagate;
+pub mod report;
 
 use crate::bilinear::{Envelope, McCormickForm};
 use crate::model::{BilinearId, ConstraintId, GroupId, IndicatorId, Model};
@@ -220,8 +221,28 @@ pub fn lower(model: &Model, opts: &LowerOptions) -> Result<Lowered, LowerError> 
         records.extend(recs);
     }
 
+    form.priorities = priorities(model, &form.columns);
     form.objective = objective::lower_objective(model.objective().sense, &model.objective().expr, form.columns.len());
     Ok(Lowered { form, big_m: records, propagation })
+}
+
+/// Branching priority per column: a model variable's own, a cell binary its bilinear's, a hull
+/// copy 0 (copies are continuous). Empty when every priority is 0, so a model without
+/// priorities lowers as before.
+fn priorities(model: &Model, columns: &[Column]) -> Vec<i32> {
+    let p: Vec<i32> = columns
+        .iter()
+        .map(|c| match c.origin {
+            ColumnOrigin::Variable(v) => model.try_var(v).map_or(0, |d| d.priority),
+            ColumnOrigin::CellBinary { bilinear, .. } => model.bilinears().get(bilinear.0).map_or(0, |b| b.priority),
+            ColumnOrigin::CellCopy { .. } => 0,
+        })
+        .collect();
+    if p.iter().all(|&x| x == 0) {
+        Vec::new()
+    } else {
+        p
+    }
 }
 
 #[cfg(test)]
@@ -243,6 +264,41 @@ mod tests {
         let y = ok.add_var(VarSpec::continuous(0.0, 1.0)).unwrap();
         ok.add(LinearConstraint::leq(y - y, 1.0)).unwrap();
         assert!(lower(&ok, &LowerOptions::default()).is_ok());
+    }
+
+    #[test]
+    fn priorities_reach_their_columns() {
+        use crate::Bilinear;
+        let mut none = Model::new("t");
+        none.add_var(VarSpec::binary()).unwrap();
+        assert!(lower(&none, &LowerOptions::default()).unwrap().form.priorities.is_empty());
+
+        let mut m = Model::new("t");
+        let z = m.add_var(VarSpec::binary().named("z").priority(5)).unwrap();
+        let y = m.add_var(VarSpec::binary().named("y")).unwrap();
+        let u = m.add_var(VarSpec::continuous(0.0, 1.0).named("u")).unwrap();
+        let v = m.add_var(VarSpec::continuous(0.0, 1.0).named("v")).unwrap();
+        let w = m.add_var(VarSpec::free().named("w")).unwrap();
+        m.set_priority(y, -1).unwrap();
+        let id = m.add(Bilinear::new(w, u, v).pieces(3).priority(2)).unwrap();
+        let l = lower(&m, &LowerOptions::default()).unwrap();
+        let f = &l.form;
+        assert_eq!(f.priorities.len(), f.num_cols());
+        assert_eq!((f.priorities[z.index()], f.priorities[y.index()], f.priorities[u.index()]), (5, -1, 0));
+        let cells = &f.bilinears[id.0].cell_binaries;
+        assert_eq!(cells.len(), 3);
+        for (j, c) in f.columns.iter().enumerate() {
+            let want = match c.origin {
+                ColumnOrigin::CellBinary { .. } => 2,
+                ColumnOrigin::Variable(x) if x == z => 5,
+                ColumnOrigin::Variable(x) if x == y => -1,
+                _ => 0,
+            };
+            assert_eq!(f.priorities[j], want, "column {}", c.name);
+        }
+        assert!(cells.iter().all(|&j| f.priorities[j] == 2));
+        let foreign = crate::Var::from_index(99);
+        assert!(m.set_priority(foreign, 1).is_err());
     }
 
     #[test]
