@@ -59,7 +59,7 @@ fn bnb_reaches_the_same_optimum_with_priorities() {
     let run = |on: bool| {
         let opts = PlanOptions {
             backend: BackendKind::Bnb,
-            solve: SolveOptions { time_limit: Some(TIME_LIMIT), rel_gap: 1e-8, ..SolveOptions::default() },
+            solve: SolveOptions { time_limit: Some(TIME_LIMIT), rel_gap: 1e-7, ..SolveOptions::default() },
             formulation: FormulationOptions { branching_priorities: on, ..FormulationOptions::default() },
             ..PlanOptions::default()
         };

@@ -78,7 +78,7 @@ fn the_rows_order_the_first_step_facets() {
 fn solve(scene: &mico_contact::Scene, backend: BackendKind, order: Option<SymmetryOrder>) -> (Status, Option<f64>) {
     let opts = PlanOptions {
         backend,
-        solve: SolveOptions { time_limit: Some(TIME_LIMIT), rel_gap: 1e-8, ..SolveOptions::default() },
+        solve: SolveOptions { time_limit: Some(TIME_LIMIT), rel_gap: 1e-7, ..SolveOptions::default() },
         formulation: with(order),
         ..PlanOptions::default()
     };

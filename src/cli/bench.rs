@@ -38,7 +38,7 @@ pub struct Args {
     #[arg(long, value_delimiter = ',', default_value = "body")]
     formulations: Vec<String>,
     /// Symmetry breaking to compare, comma-separated among `on`, `off`, `lex` (see `mico solve`).
-    #[arg(long, value_delimiter = ',', default_value = "on", value_parser = parse_symmetry)]
+    #[arg(long, value_delimiter = ',', default_value = "off", value_parser = parse_symmetry)]
     symmetry: Vec<Symmetry>,
     #[command(flatten)]
     model: ModelArgs,

@@ -35,7 +35,7 @@ pub struct ModelArgs {
     pub pieces: Option<usize>,
     /// Branching priorities on the binaries (facets, then regions, then McCormick cells):
     /// `on` or `off`. Only the `bnb` backend uses them; HiGHS takes none.
-    #[arg(long, default_value = "on", value_parser = parse_on_off)]
+    #[arg(long, default_value = "on", value_parser = parse_on_off, action = clap::ArgAction::Set)]
     pub priorities: bool,
 }
 
@@ -124,7 +124,7 @@ pub struct Args {
     model: ModelArgs,
     /// Symmetry breaking between interchangeable fingers: `on` (ordered by their facet at the
     /// first step), `lex` (also lexicographically over the first steps) or `off`.
-    #[arg(long, default_value = "on", value_parser = parse_symmetry)]
+    #[arg(long, default_value = "off", value_parser = parse_symmetry)]
     symmetry: Symmetry,
     /// Before solving, print every derived big-M and every McCormick envelope's ranges.
     #[arg(long)]

@@ -104,9 +104,11 @@ impl Default for FormulationOptions {
             mccormick_form: McCormickForm::Hull,
             pieces: None,
             cost: CostTerms::default(),
+            // Measured on bnb (BENCHMARKS.md): priorities cut nodes 1.7–4.5×; symmetry
+            // breaking is a wash on the 2-finger scenes, so it stays opt-in.
             symmetry_breaking: false,
             symmetry_order: SymmetryOrder::default(),
-            branching_priorities: false,
+            branching_priorities: true,
         }
     }
 }
