@@ -288,6 +288,12 @@ mod tests {
             ":: mico_dsl :: macro_support :: eq_product (w , u , v) . form (:: mico_dsl :: McCormickForm :: BigM)"
         );
         assert_eq!(
+            expand_str("w == u * v, pieces = 4, priority = 2").expect("ok"),
+            ":: mico_dsl :: macro_support :: eq_product (w , u , v) . pieces (4) . priority (2)"
+        );
+        let err = expand_str("x <= 1.0, priority = 2").expect_err("a linear row has no cells").to_string();
+        assert!(err.contains("bilinear"), "{err}");
+        assert_eq!(
             expand_str("!z => x == 0.0, big_m = 5, reason = \"r\"").expect("ok"),
             ":: mico_dsl :: Indicator :: new (z , false , :: mico_dsl :: LinearConstraint :: equals (x , 0.0)) \
              . with_big_m (5.0 , \"r\")"

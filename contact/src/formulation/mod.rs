@@ -25,8 +25,8 @@ pub mod variables;
 
 use crate::scene::Scene;
 use mico_dsl::{McCormickForm, Model, ModelError};
-use thiserror::Error;
 pub use symmetry::SymmetryOrder;
+use thiserror::Error;
 pub use variables::{EnvironmentVars, FacetVars, FingerVars, Handles, TorqueVars};
 
 /// How the torque `(p − q) × λ` of a finger is relaxed.

@@ -21,7 +21,11 @@ pub fn bounds_table(l: &Lowered) -> String {
     let col = |j: usize| form.columns.get(j).map_or("?", |c| c.name.as_str());
     let mut s = String::new();
     let _ = writeln!(s, "big-M ({} sides)", l.big_m.len());
-    let _ = writeln!(s, "  {:<34} {:<16} {:<4} {:<5} {:>12} {:>12}  source", "row", "binary", "when", "side", "M", "derived");
+    let _ = writeln!(
+        s,
+        "  {:<34} {:<16} {:<4} {:<5} {:>12} {:>12}  source",
+        "row", "binary", "when", "side", "M", "derived"
+    );
     for r in &l.big_m {
         let side = match r.side {
             Side::Upper => "ub",
@@ -68,9 +72,8 @@ pub fn bounds_table(l: &Lowered) -> String {
         "w", "u", "v", "u range", "v range", "cells", "max error"
     );
     for b in &form.bilinears {
-        let range = |j: usize| {
-            form.columns.get(j).map_or_else(|| "?".to_string(), |c| format!("[{:.5e}, {:.5e}]", c.lb, c.ub))
-        };
+        let range =
+            |j: usize| form.columns.get(j).map_or_else(|| "?".to_string(), |c| format!("[{:.5e}, {:.5e}]", c.lb, c.ub));
         let e = &b.envelope;
         let breaks: Vec<String> = e.u_breaks.iter().map(|x| format!("{x:.5e}")).collect();
         let mut breaks = breaks.join(", ");
@@ -118,7 +121,8 @@ mod tests {
         // max(x + y) = 6, so M = 6 − 1 = 5; x is the widest term (range 4).
         let line = t.lines().find(|s| s.contains("ind_ub")).unwrap_or_else(|| panic!("{t}"));
         assert!(line.contains(" z ") && line.contains("5.00000e0") && line.contains("widest term 1.0000·x"), "{line}");
-        let env = t.lines().find(|s| s.trim_start().starts_with("w ")).unwrap_or_else(|| panic!("{t}"));
+        let env =
+            t.lines().find(|s| s.trim_start().starts_with("w ") && s.contains('[')).unwrap_or_else(|| panic!("{t}"));
         assert!(env.contains("[0.00000e0, 4.00000e0]") && env.contains("2.00000e0, 4.00000e0"), "{env}");
     }
 }
