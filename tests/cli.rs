@@ -87,9 +87,12 @@ fn convert_writes_lp_and_mps_that_read_back() {
 fn solve_then_verify_a_scene() {
     let scene = root().join("contact/scenes/block_slide_1f.toml");
     let (plan, svg, anim, lp) = (tmp("slide.json"), tmp("slide.svg"), tmp("slide_anim.svg"), tmp("slide.lp"));
+    // Exact mode: a plain solve's plan need only satisfy the relaxation (verdict `relaxed`,
+    // which `verify` rejects); which optimum a backend lands on among ties is luck.
     let o = mico(&[
         "solve",
         scene.to_str().unwrap(),
+        "--exact",
         "--time-limit",
         "30",
         "--json",
