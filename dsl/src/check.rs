@@ -34,6 +34,9 @@ pub struct CheckReport {
     pub indicators: Violation,
     /// Exactly-one and at-most-one rows.
     pub groups: Violation,
+    /// Disjunctions: their exactly-one (at-most-one) row, the constraints of every active arm,
+    /// and the local variables of every inactive arm (see [`crate::Disjunction::violation`]).
+    pub disjunctions: Violation,
     /// Distance of `(u, v, w)` from the piecewise McCormick envelope (what a relaxation obeys).
     pub envelopes: Violation,
     /// The exact bilinear residual `|w − u·v|` (which a relaxation may leave).
@@ -45,7 +48,15 @@ pub struct CheckReport {
 impl CheckReport {
     /// The worst violation over every kind except the exact bilinear residual.
     pub fn worst_relaxed(&self) -> f64 {
-        [&self.bounds, &self.integrality, &self.linear, &self.indicators, &self.groups, &self.envelopes]
+        [
+            &self.bounds,
+            &self.integrality,
+            &self.linear,
+            &self.indicators,
+            &self.groups,
+            &self.disjunctions,
+            &self.envelopes,
+        ]
             .iter()
             .map(|v| v.value)
             .fold(0.0, f64::max)
@@ -70,6 +81,7 @@ impl CheckReport {
             row("linear", &self.linear),
             row("indicators", &self.indicators),
             row("groups", &self.groups),
+            row("disjunctions", &self.disjunctions),
             row("envelopes", &self.envelopes),
             row("bilinear", &self.bilinear_exact),
         ]
@@ -79,7 +91,7 @@ impl CheckReport {
 
 impl Model {
     /// Evaluates a point (one value per variable, by [`crate::Var::index`]) against this model:
-    /// bounds, integrality, linear rows, indicator semantics, groups, and for bilinear terms both
+    /// bounds, integrality, linear rows, indicator semantics, groups, disjunctions, and for bilinear terms both
     /// the envelope and the exact residual. Each kind's worst violation is reported separately.
     ///
     /// ```
@@ -128,6 +140,9 @@ impl Model {
         }
         for (i, g) in self.groups().iter().enumerate() {
             r.groups.record(g.violation(values), || self.group_name(crate::GroupId(i)));
+        }
+        for (i, d) in self.disjunctions().iter().enumerate() {
+            r.disjunctions.record(d.violation(values), || self.disjunction_name(crate::DisjunctionId(i)));
         }
         for (i, b) in self.bilinears().iter().enumerate() {
             let id = crate::BilinearId(i);

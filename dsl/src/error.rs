@@ -102,4 +102,40 @@ pub enum ModelError {
         /// The value.
         value: f64,
     },
+    /// A disjunction has no arms.
+    #[error("disjunction `{name}` has no arms (expected at least one)")]
+    EmptyDisjunction {
+        /// Disjunction name.
+        name: String,
+    },
+    /// Two arms of a disjunction share their binary.
+    #[error("disjunction `{name}`: binary `{var}` selects arms {} and {} (expected one binary per arm)", arms.0, arms.1)]
+    DuplicateArmBinary {
+        /// Disjunction name.
+        name: String,
+        /// The binary.
+        var: String,
+        /// The two arms.
+        arms: (usize, usize),
+    },
+    /// An arm's constraints (or local variables) use one of the disjunction's own binaries.
+    #[error("disjunction `{name}`, arm {arm}: uses the disjunction's binary `{var}` in its constraints or local variables (expected the binaries only as arm switches)")]
+    ArmUsesSelector {
+        /// Disjunction name.
+        name: String,
+        /// The arm.
+        arm: usize,
+        /// The binary.
+        var: String,
+    },
+    /// A variable local to one arm is used by another arm.
+    #[error("disjunction `{name}`: variable `{var}` is local to arm {} but used by arm {} (expected a local variable in its own arm only)", arms.0, arms.1)]
+    SharedLocalVar {
+        /// Disjunction name.
+        name: String,
+        /// Variable name.
+        var: String,
+        /// The arm it is local to, and the other arm.
+        arms: (usize, usize),
+    },
 }

@@ -3,8 +3,9 @@
 //! The modeling layer of mico: variables, sparse linear and convex quadratic expressions,
 //! linear constraints, **indicator constraints** `z ⇒ aᵀx ≤ b` (lowered to big-M with M derived
 //! from variable bounds, never guessed), **bilinear equalities** `w = u·v` (lowered to piecewise
-//! McCormick envelopes), exactly-one / at-most-one groups, and the lowering passes that turn a
-//! [`Model`] into a solver-neutral [`StandardForm`]. Models are written as MPS or LP files for any
+//! McCormick envelopes), exactly-one / at-most-one groups, **disjunctions** (exactly one of
+//! several polyhedra holds, lowered to big-M or to the convex hull), and the lowering passes that
+//! turn a [`Model`] into a solver-neutral [`StandardForm`]. Models are written as MPS or LP files for any
 //! external solver, and MPS files read back in.
 //!
 //! ```
@@ -29,6 +30,7 @@ pub mod bilinear;
 pub mod check;
 pub mod constraint;
 pub mod convexity;
+pub mod disjunction;
 pub mod error;
 pub mod expr;
 pub mod group;
@@ -43,11 +45,14 @@ pub mod var;
 pub use bilinear::{Bilinear, Envelope, McCormickForm, Partition};
 pub use check::{CheckReport, Violation};
 pub use constraint::{Comparison, LinearConstraint};
+pub use disjunction::{Arm, Disjunction, DisjunctionLowering};
 pub use error::ModelError;
 pub use expr::{sum_of_squares, LinExpr, QuadExpr, Square};
 pub use group::{Group, GroupKind};
 pub use indicator::{BigMOverride, Indicator};
 pub use lower::{lower, LowerError, LowerOptions, Lowered};
-pub use model::{AddToModel, BilinearId, ConstraintId, GroupId, IndicatorId, Model, Objective, Sense};
+pub use model::{
+    AddToModel, BilinearId, ConstraintId, DisjunctionId, GroupId, IndicatorId, Model, Objective, Sense,
+};
 pub use standard_form::StandardForm;
 pub use var::{Var, VarData, VarKind, VarSpec};

@@ -2,6 +2,7 @@
 
 use crate::bilinear::{Bilinear, Envelope, Partition};
 use crate::constraint::LinearConstraint;
+use crate::disjunction::Disjunction;
 use crate::error::ModelError;
 use crate::expr::{LinExpr, QuadExpr};
 use crate::group::Group;
@@ -21,6 +22,9 @@ pub struct BilinearId(pub usize);
 /// Handle to an exactly-one / at-most-one group of a model.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct GroupId(pub usize);
+/// Handle to a disjunction of a model.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct DisjunctionId(pub usize);
 
 /// Minimise or maximise.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
@@ -65,6 +69,7 @@ pub struct Model {
     indicators: Vec<Indicator>,
     bilinears: Vec<Bilinear>,
     groups: Vec<Group>,
+    disjunctions: Vec<Disjunction>,
     objective: Objective,
     row_names: HashMap<String, String>,
 }
@@ -133,7 +138,7 @@ impl Model {
             .collect()
     }
 
-    /// Adds a constraint, indicator, bilinear equality or group; returns its handle.
+    /// Adds a constraint, indicator, bilinear equality, group or disjunction; returns its handle.
     pub fn add<T: AddToModel>(&mut self, item: T) -> Result<T::Handle, ModelError> {
         item.add_to(self)
     }
@@ -227,6 +232,18 @@ impl Model {
         &self.groups
     }
 
+    /// Disjunctions.
+    pub fn disjunctions(&self) -> &[Disjunction] {
+        &self.disjunctions
+    }
+
+    /// Replaces the lowering of every disjunction (e.g. to compare the two on one model).
+    pub fn set_disjunction_lowering(&mut self, lowering: crate::DisjunctionLowering) {
+        for d in &mut self.disjunctions {
+            d.lowering = lowering;
+        }
+    }
+
     /// The objective.
     pub fn objective(&self) -> &Objective {
         &self.objective
@@ -250,6 +267,17 @@ impl Model {
     /// The display name of a group.
     pub fn group_name(&self, id: GroupId) -> String {
         self.groups[id.0].name.clone().unwrap_or_else(|| format!("grp{}", id.0))
+    }
+
+    /// The display name of a disjunction.
+    pub fn disjunction_name(&self, id: DisjunctionId) -> String {
+        self.disjunctions[id.0].name.clone().unwrap_or_else(|| format!("disj{}", id.0))
+    }
+
+    /// The display name of constraint `j` of arm `k` of a disjunction (given or generated).
+    pub fn arm_constraint_name(&self, id: DisjunctionId, k: usize, j: usize) -> String {
+        let d = &self.disjunctions[id.0];
+        d.arms[k].constraints[j].name.clone().unwrap_or_else(|| format!("{}_a{k}_{j}", self.disjunction_name(id)))
     }
 
     /// The envelope of a bilinear equality over the model's current variable bounds.
@@ -412,5 +440,69 @@ impl AddToModel for Group {
         m.claim_row_name(&self.name, "group")?;
         m.groups.push(self);
         Ok(GroupId(m.groups.len() - 1))
+    }
+}
+
+impl AddToModel for Disjunction {
+    type Handle = DisjunctionId;
+    fn add_to(self, m: &mut Model) -> Result<DisjunctionId, ModelError> {
+        let name = self.name.clone().unwrap_or_else(|| format!("disj{}", m.disjunctions.len()));
+        let ctx = format!("disjunction `{name}`");
+        if self.arms.is_empty() {
+            return Err(ModelError::EmptyDisjunction { name });
+        }
+        let mut selectors = std::collections::HashMap::new();
+        for (k, arm) in self.arms.iter().enumerate() {
+            m.check_binary(&ctx, arm.binary)?;
+            if let Some(first) = selectors.insert(arm.binary, k) {
+                return Err(ModelError::DuplicateArmBinary {
+                    name,
+                    var: m.vars[arm.binary.0].name.clone(),
+                    arms: (first, k),
+                });
+            }
+        }
+        let mut owner = std::collections::HashMap::new();
+        for (k, arm) in self.arms.iter().enumerate() {
+            for &v in &arm.local {
+                m.check_var(&ctx, v)?;
+                if let Some(first) = owner.insert(v, k) {
+                    if first != k {
+                        return Err(ModelError::SharedLocalVar { name, var: m.vars[v.0].name.clone(), arms: (first, k) });
+                    }
+                }
+            }
+        }
+        for (k, arm) in self.arms.iter().enumerate() {
+            let arm_ctx = format!("{ctx}, arm {k}");
+            for c in &arm.constraints {
+                m.check_linear_constraint(&arm_ctx, c)?;
+            }
+            let used = arm.constraints.iter().flat_map(|c| c.expr.terms.iter().map(|t| t.0)).chain(arm.local.iter().copied());
+            for v in used {
+                if selectors.contains_key(&v) {
+                    return Err(ModelError::ArmUsesSelector { name, arm: k, var: m.vars[v.0].name.clone() });
+                }
+                if let Some(&o) = owner.get(&v) {
+                    if o != k {
+                        return Err(ModelError::SharedLocalVar { name, var: m.vars[v.0].name.clone(), arms: (o, k) });
+                    }
+                }
+            }
+        }
+        // Names: the disjunction's own, then every named arm constraint (all or nothing).
+        let mut names: Vec<Option<String>> = vec![self.name.clone()];
+        names.extend(self.arms.iter().flat_map(|a| a.constraints.iter().map(|c| c.name.clone())));
+        let mut fresh = std::collections::HashSet::new();
+        for n in names.iter().flatten() {
+            if m.row_names.contains_key(n) || !fresh.insert(n.clone()) {
+                return Err(ModelError::DuplicateName { what: "constraint", name: n.clone() });
+            }
+        }
+        for n in &names {
+            m.claim_row_name(n, "disjunction")?;
+        }
+        m.disjunctions.push(self);
+        Ok(DisjunctionId(m.disjunctions.len() - 1))
     }
 }

@@ -8,11 +8,12 @@
 //! A maximisation model is stored negated (so backends always minimise) with `sense` recording
 //! the original direction; [`StandardForm::user_objective`] turns a minimised value back.
 //! Columns `0..model_columns` are the model's variables in order, so a solution maps back by
-//! truncation; later columns are generated (McCormick cell binaries, hull copies).
+//! truncation; later columns are generated (McCormick cell binaries, hull copies of bilinear
+//! factors and of disjunctions' variables).
 
 use crate::bilinear::Envelope;
 use crate::group::GroupKind;
-use crate::model::{BilinearId, ConstraintId, GroupId, IndicatorId, Sense};
+use crate::model::{BilinearId, ConstraintId, DisjunctionId, GroupId, IndicatorId, Sense};
 use crate::var::Var;
 
 /// Which model item a generated row or column comes from.
@@ -26,6 +27,8 @@ pub enum Source {
     Bilinear(BilinearId),
     /// An exactly-one / at-most-one group.
     Group(GroupId),
+    /// A disjunction.
+    Disjunction(DisjunctionId),
     /// A model variable.
     Variable(Var),
 }
@@ -70,6 +73,16 @@ pub enum ColumnOrigin {
         cell: usize,
         /// Which factor.
         of: Factor,
+    },
+    /// A disaggregated copy of a variable in the hull form of a disjunction.
+    DisjunctionCopy {
+        /// The disjunction.
+        disjunction: DisjunctionId,
+        /// The arm whose copy it is; `None` for the free copy of an at-most-one disjunction
+        /// (the part of the variable when no arm is active).
+        arm: Option<usize>,
+        /// The model variable it is a copy of.
+        of: Var,
     },
 }
 

@@ -5,20 +5,24 @@
 //!    ([`groups`] adds each group's row and SOS1 set);
 //! 2. [`propagate`]: bound propagation over those rows, before any M is computed;
 //! 3. [`mccormick`]: bilinear equalities → cell binaries, envelope rows or indicators;
-//! 4. [`big_m`]: every indicator (the model's and the McCormick pass's) → rows with M derived
-//!    from the propagated bounds;
-//! 5. [`objective`]: the objective in minimisation form with its Hessian and squares.
+//! 4. [`disjunction`]: disjunctions → indicators (big-M) or disaggregated copies and rows
+//!    (hull), over the propagated bounds (their exactly-one rows are emitted in step 1);
+//! 5. [`big_m`]: every indicator (the model's, the McCormick and disjunction passes') → rows
+//!    with M derived from the propagated bounds;
+//! 6. [`objective`]: the objective in minimisation form with its Hessian and squares.
 //!
 //! Every generated row and column records its source (see [`crate::standard_form::Origin`]).
 
 pub mod big_m;
+pub mod disjunction;
 pub mod groups;
 pub mod mccormick;
 pub mod objective;
 pub mod propagate;
 
 use crate::bilinear::{Envelope, McCormickForm};
-use crate::model::{BilinearId, ConstraintId, GroupId, IndicatorId, Model};
+use crate::disjunction::DisjunctionLowering;
+use crate::model::{BilinearId, ConstraintId, DisjunctionId, GroupId, IndicatorId, Model};
 use crate::standard_form::{Column, ColumnOrigin, Origin, Row, Source, StandardForm};
 use big_m::{BigMRecord, PendingIndicator, Side};
 pub use propagate::{PropagationOptions, PropagationStats};
@@ -31,6 +35,8 @@ pub struct LowerOptions {
     pub propagation: PropagationOptions,
     /// Force one McCormick form on every bilinear equality (otherwise each keeps its own).
     pub mccormick_form: Option<McCormickForm>,
+    /// Force one lowering on every disjunction (otherwise each keeps its own).
+    pub disjunction_lowering: Option<DisjunctionLowering>,
 }
 
 impl LowerOptions {
@@ -65,6 +71,34 @@ pub enum LowerError {
         indicator: String,
         /// Variable name.
         var: String,
+        /// "upper" or "lower".
+        side: &'static str,
+    },
+    /// The hull lowering of a disjunction needs finite bounds on a variable that has none.
+    #[error("disjunction `{disjunction}`: variable `{var}` has bounds [{lb}, {ub}] after propagation; the hull lowering needs finite bounds on every variable its arms use (bound the variable or use the big-M lowering)")]
+    UnboundedHull {
+        /// Disjunction name.
+        disjunction: String,
+        /// Variable name.
+        var: String,
+        /// Its lower bound after propagation.
+        lb: f64,
+        /// Its upper bound after propagation.
+        ub: f64,
+    },
+    /// An arm row of a big-M disjunction has no finite M.
+    #[error("disjunction `{disjunction}`: arm row `{row}` has no finite big-M for its {side} side, because `{var}` has bounds [{lb}, {ub}] after propagation; bound the variable")]
+    UnboundedDisjunction {
+        /// Disjunction name.
+        disjunction: String,
+        /// The arm row (or local variable) name.
+        row: String,
+        /// Variable name.
+        var: String,
+        /// Its lower bound after propagation.
+        lb: f64,
+        /// Its upper bound after propagation.
+        ub: f64,
         /// "upper" or "lower".
         side: &'static str,
     },
@@ -125,6 +159,12 @@ pub fn lower(model: &Model, opts: &LowerOptions) -> Result<Lowered, LowerError> 
     for (i, g) in model.groups().iter().enumerate() {
         let id = GroupId(i);
         let (row, sos) = groups::lower_group(g, id, &model.group_name(id));
+        form.rows.push(row);
+        form.sos1.push(sos);
+    }
+    for (i, d) in model.disjunctions().iter().enumerate() {
+        let id = DisjunctionId(i);
+        let (row, sos) = disjunction::group_row(d, id, &model.disjunction_name(id));
         form.rows.push(row);
         form.sos1.push(sos);
     }
@@ -206,15 +246,41 @@ pub fn lower(model: &Model, opts: &LowerOptions) -> Result<Lowered, LowerError> 
         form.bilinears.push(info);
     }
 
+    for (i, d) in model.disjunctions().iter().enumerate() {
+        let id = DisjunctionId(i);
+        let lowering = opts.disjunction_lowering.unwrap_or(d.lowering);
+        let out = disjunction::lower_disjunction(model, id, lowering, &form.columns).map_err(|e| {
+            LowerError::UnboundedHull {
+                disjunction: model.disjunction_name(id),
+                var: form.columns[e.column].name.clone(),
+                lb: e.lb,
+                ub: e.ub,
+            }
+        })?;
+        form.columns.extend(out.columns);
+        form.rows.extend(out.rows);
+        pending.extend(out.indicators);
+    }
+
     let mut records = Vec::new();
     for ind in &pending {
-        let (rows, recs) = big_m::lower_indicator(ind, &form.columns).map_err(|e| LowerError::UnboundedIndicator {
-            indicator: e.indicator,
-            var: form.columns[e.column].name.clone(),
-            side: match e.side {
+        let (rows, recs) = big_m::lower_indicator(ind, &form.columns).map_err(|e| {
+            let side = match e.side {
                 Side::Upper => "upper",
                 Side::Lower => "lower",
-            },
+            };
+            let col = &form.columns[e.column];
+            match ind.origin.source {
+                Source::Disjunction(id) => LowerError::UnboundedDisjunction {
+                    disjunction: model.disjunction_name(id),
+                    row: e.indicator,
+                    var: col.name.clone(),
+                    lb: col.lb,
+                    ub: col.ub,
+                    side,
+                },
+                _ => LowerError::UnboundedIndicator { indicator: e.indicator, var: col.name.clone(), side },
+            }
         })?;
         form.rows.extend(rows);
         records.extend(recs);
