@@ -1,6 +1,7 @@
 //! `mico bench [--backends highs,bnb] [--scenes DIR] [--repeat N] [--time-limit S] [--csv OUT.csv]
-//! [--formulations body,paper]`: the main job. Solves every scene with every compiled backend
-//! (and every listed formulation), then prints one table.
+//! [--formulations body,paper] [--disjunctions bigm,hull]`: the main job. Solves every scene with
+//! every compiled backend (and every listed formulation and disjunction lowering), then prints one
+//! table.
 //!
 //! Each combination runs `--repeat` times when its first run decided (a run stopped by the time
 //! limit is not repeated: its time is the limit); the table shows the median time.
@@ -15,6 +16,7 @@ use mico::contact::formulation::TorqueForm;
 use mico::contact::planner::{plan, Plan, PlanOptions};
 use mico::contact::verdict::Verdict;
 use mico::contact::Scene;
+use mico::dsl::DisjunctionLowering;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -37,6 +39,9 @@ pub struct Args {
     /// Torque formulations to compare, comma-separated among `body`, `paper`.
     #[arg(long, value_delimiter = ',', default_value = "body")]
     formulations: Vec<String>,
+    /// Lowerings of the CT3/CT7 disjunctions to compare, comma-separated among `bigm`, `hull`.
+    #[arg(long, value_delimiter = ',', default_value = "bigm")]
+    disjunctions: Vec<DisjunctionLowering>,
     #[command(flatten)]
     model: ModelArgs,
     /// Exact mode (refine and polish until verified or proven infeasible).
@@ -55,6 +60,7 @@ pub fn default_scenes_dir() -> PathBuf {
 struct Row {
     scene: String,
     formulation: &'static str,
+    disjunctions: DisjunctionLowering,
     backend: &'static str,
     status: String,
     objective: Option<f64>,
@@ -98,6 +104,9 @@ pub fn run(a: Args) -> CliResult {
             o => Err(format!("--formulations: `{o}` is not a formulation (expected body or paper)")),
         })
         .collect::<Result<_, _>>()?;
+    if a.disjunctions.is_empty() {
+        return Err("--disjunctions: expected at least one of bigm, hull".into());
+    }
     if a.repeat == 0 {
         return Err("--repeat 0 is invalid: expected at least 1".into());
     }
@@ -113,7 +122,7 @@ pub fn run(a: Args) -> CliResult {
     }
     let scenes: Vec<Scene> = files.iter().map(Scene::load).collect::<Result<_, _>>()?;
 
-    let total = (scenes.len() * backends.len() * forms.len()) as u64;
+    let total = (scenes.len() * backends.len() * forms.len() * a.disjunctions.len()) as u64;
     let bar = ProgressBar::new(total);
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} {elapsed_precise} {msg}")
@@ -121,11 +130,12 @@ pub fn run(a: Args) -> CliResult {
     );
     let mut rows = Vec::new();
     for scene in &scenes {
-        for &form in &forms {
+        for (&form, &disj) in forms.iter().flat_map(|f| a.disjunctions.iter().map(move |d| (f, d))) {
             for &backend in &backends {
-                bar.set_message(format!("{} / {} / {}", scene.name(), form_name(form), backend));
+                bar.set_message(format!("{} / {} / {disj} / {}", scene.name(), form_name(form), backend));
                 let mut formulation = a.model.formulation();
                 formulation.torque = form;
+                formulation.disjunctions = disj;
                 let opts = PlanOptions {
                     backend,
                     solve: SolveOptions { time_limit: time_limit(Some(a.time_limit))?, ..SolveOptions::default() },
@@ -161,6 +171,7 @@ pub fn run(a: Args) -> CliResult {
                 rows.push(Row {
                     scene: scene.name().to_string(),
                     formulation: form_name(form),
+                    disjunctions: disj,
                     backend: backend.name(),
                     status: s.status.as_str().to_string(),
                     objective: s.objective,
@@ -202,9 +213,10 @@ fn table(rows: &[Row], repeat: usize, limit: f64) -> String {
     let _ = writeln!(s, "median of {repeat} runs for decided solves; per-solve time limit {limit} s");
     let _ = writeln!(
         s,
-        "{:<31} {:<5} {:<5} {:<10} {:>12} {:>12} {:>8} {:>8} {:>7} {:<17} {:>9} {:>6} {:>12}",
+        "{:<31} {:<5} {:<4} {:<5} {:<10} {:>12} {:>12} {:>8} {:>8} {:>7} {:<17} {:>9} {:>6} {:>12}",
         "scene",
         "form",
+        "disj",
         "back",
         "status",
         "objective",
@@ -220,9 +232,10 @@ fn table(rows: &[Row], repeat: usize, limit: f64) -> String {
     for r in rows {
         let _ = writeln!(
             s,
-            "{:<31} {:<5} {:<5} {:<10} {:>12} {:>12} {:>8} {:>8.3} {:>7} {:<17} {:>9} {:>6} {:>12}",
+            "{:<31} {:<5} {:<4} {:<5} {:<10} {:>12} {:>12} {:>8} {:>8.3} {:>7} {:<17} {:>9} {:>6} {:>12}",
             r.scene,
             r.formulation,
+            r.disjunctions.to_string(),
             r.backend,
             r.status,
             num(r.objective),
@@ -241,15 +254,16 @@ fn table(rows: &[Row], repeat: usize, limit: f64) -> String {
 
 fn csv(rows: &[Row]) -> String {
     let mut s = String::from(
-        "scene,formulation,backend,status,objective,bound,gap,median_seconds,nodes,columns,integers,rows,verdict,worst_torque_residual,refinement_rounds,exact_bound\n",
+        "scene,formulation,disjunctions,backend,status,objective,bound,gap,median_seconds,nodes,columns,integers,rows,verdict,worst_torque_residual,refinement_rounds,exact_bound\n",
     );
     let o = |x: Option<f64>| x.map(|v| v.to_string()).unwrap_or_default();
     for r in rows {
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             r.scene,
             r.formulation,
+            r.disjunctions,
             r.backend,
             r.status,
             o(r.objective),

@@ -1,5 +1,6 @@
 //! `mico solve SCENE.toml [--backend highs|bnb] [--time-limit S] [--gap G] [--json OUT.json]
-//! [--svg OUT.svg] [--animation OUT.svg] [--write-mps OUT.mps] [--write-lp OUT.lp]`
+//! [--svg OUT.svg] [--animation OUT.svg] [--write-mps OUT.mps] [--write-lp OUT.lp]
+//! [--disjunctions bigm|hull]`
 
 use super::solver_args::SolverArgs;
 use super::CliResult;
@@ -9,7 +10,7 @@ use mico::contact::planner::{prepare, solve_prepared, PlanOptions};
 use mico::contact::verdict::Verdict;
 use mico::contact::{render, Scene};
 use mico::dsl::io::{write_lp, write_mps};
-use mico::dsl::{LowerOptions, McCormickForm};
+use mico::dsl::{DisjunctionLowering, LowerOptions, McCormickForm};
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
@@ -57,6 +58,7 @@ impl ModelArgs {
             mccormick_form: self.mccormick,
             pieces: self.pieces,
             cost: self.cost,
+            disjunctions: DisjunctionLowering::default(),
         }
     }
 }
@@ -70,6 +72,9 @@ pub struct Args {
     solver: SolverArgs,
     #[command(flatten)]
     model: ModelArgs,
+    /// Lowering of the facet (CT3) and region (CT7) disjunctions: `bigm` or `hull`.
+    #[arg(long, default_value = "bigm")]
+    disjunctions: DisjunctionLowering,
     /// Write the plan as JSON.
     #[arg(long)]
     json: Option<PathBuf>,
@@ -102,7 +107,9 @@ pub fn run(a: Args) -> CliResult {
     let backend = a.solver.backend()?;
     let solve = a.solver.options()?;
     let scene = Scene::load(&a.scene)?;
-    let opts = PlanOptions { backend, solve, formulation: a.model.formulation(), ..PlanOptions::default() };
+    let mut formulation = a.model.formulation();
+    formulation.disjunctions = a.disjunctions;
+    let opts = PlanOptions { backend, solve, formulation, ..PlanOptions::default() };
     let prepared = prepare(&scene, &opts.formulation, &LowerOptions::default())?;
     if let Some(form) = &prepared.form {
         if let Some(p) = &a.write_mps {

@@ -9,23 +9,31 @@
 //! convex combinations: the contact point is `a_f + s_f·e_f` with `0 ≤ s_f ≤ T_f`, the force is
 //! `R(θ)·Σ_f (α_f1·γ_f1 + α_f2·γ_f2)` with `0 ≤ α_f1 + α_f2 ≤ √2·F·T_f`, so an unassigned facet
 //! carries neither point nor force (CT4 follows), an assigned one keeps the scene's
-//! `finger_facet_margin` from the facet's ends (`margin·T_f ≤ s_f ≤ (1 − margin)·T_f`), and
-//! `T_f = 1 ⇒ p = q + R(θ)(a_f + s_f·e_f)` is an indicator whose big-M the DSL derives from
-//! the workspace. At most one facet per finger.
+//! `finger_facet_margin` from the facet's ends (`margin·T_f ≤ s_f ≤ (1 − margin)·T_f`).
+//!
+//! The finger's point is a [`Disjunction`] over the facets, at most one active: arm f is
+//! `T_f = 1 ⇒ p = q + R(θ)(a_f + s_f·e_f)` with `s_f` local to the arm (it is 0 off the facet).
+//! Lowered per [`super::FormulationOptions::disjunctions`]:
+//! - big-M: two indicators per facet, M derived by the DSL from the workspace (the paper's form);
+//! - hull: since q(t), R(t) are given, the arm is linear and its hull is
+//!   `p = Σ_f (T_f·a_f^world + s_f·e_f^world) + p₀`, each term a copy `p^f` of `p` with
+//!   `p^f = T_f·a_f^world + s_f·e_f^world` within `T_f·workspace`, and the free copy `p₀` (no
+//!   facet) within `(1 − Σ_f T_f)·workspace` — no big-M at all.
 
 use super::variables::{FacetVars, Handles};
 use crate::scene::Facet;
 use crate::scene::Scene;
-use mico_dsl::{Group, LinExpr, Model, ModelError, Var};
+use mico_dsl::{Disjunction, DisjunctionLowering, Indicator, LinExpr, LinearConstraint, Model, ModelError, Var};
 use mico_macros::constraint;
 
 /// Adds CT3–CT4 for every finger and step.
-pub fn add(m: &mut Model, scene: &Scene, h: &Handles) -> Result<(), ModelError> {
+pub fn add(m: &mut Model, scene: &Scene, h: &Handles, lowering: DisjunctionLowering) -> Result<(), ModelError> {
     let margin = scene.object().finger_facet_margin();
     for (t, fingers) in h.fingers.iter().enumerate() {
         for (c, fv) in fingers.iter().enumerate() {
             let mut fx = LinExpr::new();
             let mut fy = LinExpr::new();
+            let mut point = Disjunction::at_most_one().lowering(lowering).named(format!("ct3[{c}][{t}]"));
             for v in &fv.facets {
                 let facet = scene.world_facet(t, v.facet);
                 let amax = h.alpha_max;
@@ -41,7 +49,8 @@ pub fn add(m: &mut Model, scene: &Scene, h: &Handles) -> Result<(), ModelError> 
                     name = format!("ct4[{c}][{t}][{}]", v.facet)
                 ))?;
                 // T_f ⇒ p = q + R(a_f + s·e_f): the world facet starts at q + R·a_f.
-                at_facet_point(m, v, (fv.px, fv.py), &facet, &format!("ct3_p[{c}][{t}][{}]", v.facet))?;
+                let rows = facet_point_rows(v, (fv.px, fv.py), &facet, &format!("ct3_p[{c}][{t}][{}]", v.facet));
+                point = point.arm_with_local(v.contact, rows, [v.s]);
                 let [g1, g2] = scene.finger_cone(t, v.facet).rays();
                 fx += g1.x * v.alpha1 + g2.x * v.alpha2;
                 fy += g1.y * v.alpha1 + g2.y * v.alpha2;
@@ -49,7 +58,7 @@ pub fn add(m: &mut Model, scene: &Scene, h: &Handles) -> Result<(), ModelError> 
             m.add(constraint!(fv.fx == fx, name = format!("ct3_fx[{c}][{t}]")))?;
             m.add(constraint!(fv.fy == fy, name = format!("ct3_fy[{c}][{t}]")))?;
             if !fv.facets.is_empty() {
-                m.add(Group::at_most_one(fv.facets.iter().map(|v| v.contact)).named(format!("ct3_one[{c}][{t}]")))?;
+                m.add(point)?;
             }
             if let Some(beta) = fv.beta {
                 // Margin: λ − β·n stays in the cone iff both ray weights are at least β/2.
@@ -73,9 +82,18 @@ pub fn at_facet_point(
     facet: &Facet,
     name: &str,
 ) -> Result<(), ModelError> {
+    for row in facet_point_rows(v, (px, py), facet, name) {
+        m.add(Indicator::new(v.contact, true, row))?;
+    }
+    Ok(())
+}
+
+/// The two rows `p = start + s_f·(end − start)` (named `{name}x`, `{name}y`) of a facet point.
+pub fn facet_point_rows(v: &FacetVars, (px, py): (Var, Var), facet: &Facet, name: &str) -> [LinearConstraint; 2] {
     let edge = facet.end - facet.start;
     let (ax, ay, ex, ey) = (facet.start.x, facet.start.y, edge.x, edge.y);
-    m.add(constraint!(v.contact => px - ex * v.s == ax, name = format!("{name}x")))?;
-    m.add(constraint!(v.contact => py - ey * v.s == ay, name = format!("{name}y")))?;
-    Ok(())
+    [
+        LinearConstraint::equals(px - ex * v.s, ax).named(format!("{name}x")),
+        LinearConstraint::equals(py - ey * v.s, ay).named(format!("{name}y")),
+    ]
 }

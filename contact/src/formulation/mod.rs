@@ -6,9 +6,10 @@
 //! (CT7), [`torque`] (CT8–CT9 through the DSL's bilinear construct) and [`cost`] (J).
 //! [`extract`] turns a solver's point back into a [`crate::Solution`].
 //!
-//! No big-M constant appears here: every implication is an [`mico_dsl::Indicator`] whose M the
-//! DSL derives from variable bounds, and every bound is derived from the scene (workspace,
-//! force limits, object geometry).
+//! No big-M constant appears here: every implication is an [`mico_dsl::Indicator`] or a
+//! [`mico_dsl::Disjunction`] arm (CT3, CT7) whose M the DSL derives from variable bounds — or,
+//! with [`FormulationOptions::disjunctions`] = hull, no M at all — and every bound is derived
+//! from the scene (workspace, force limits, object geometry).
 
 pub mod assignment;
 pub mod cost;
@@ -21,7 +22,7 @@ pub mod torque;
 pub mod variables;
 
 use crate::scene::Scene;
-use mico_dsl::{McCormickForm, Model, ModelError};
+use mico_dsl::{DisjunctionLowering, McCormickForm, Model, ModelError};
 use thiserror::Error;
 pub use variables::{EnvironmentVars, FacetVars, FingerVars, Handles, TorqueVars};
 
@@ -85,6 +86,9 @@ pub struct FormulationOptions {
     pub pieces: Option<usize>,
     /// Cost terms.
     pub cost: CostTerms,
+    /// How the facet (CT3) and region (CT7) disjunctions are lowered: big-M indicators (the
+    /// paper's form) or the convex hull.
+    pub disjunctions: DisjunctionLowering,
 }
 
 impl Default for FormulationOptions {
@@ -94,6 +98,7 @@ impl Default for FormulationOptions {
             mccormick_form: McCormickForm::Hull,
             pieces: None,
             cost: CostTerms::default(),
+            disjunctions: DisjunctionLowering::BigM,
         }
     }
 }
@@ -135,10 +140,10 @@ pub fn formulate(scene: &Scene, options: &FormulationOptions) -> Result<ContactM
     }
     let mut model = Model::new(scene.name());
     let mut h = variables::create(&mut model, scene, options)?;
-    assignment::add(&mut model, scene, &h)?;
+    assignment::add(&mut model, scene, &h, options.disjunctions)?;
     sticking::add(&mut model, scene, &h)?;
     environment::add(&mut model, scene, &h)?;
-    regions::add(&mut model, scene, &h)?;
+    regions::add(&mut model, scene, &h, options.disjunctions)?;
     torque::add(&mut model, scene, &mut h, options.torque, options.mccormick_form, pieces)?;
     dynamics::add(&mut model, scene, &h)?;
     cost::set(&mut model, scene, &h, options.cost)?;
