@@ -8,8 +8,7 @@
 
 use mico_backends::{solve_model, BackendKind, SolveOptions, SolveReport, Status};
 use mico_dsl::{
-    lower, Disjunction, DisjunctionLowering, LinExpr, LinearConstraint, LowerOptions, Model, StandardForm, Var,
-    VarSpec,
+    lower, Disjunction, DisjunctionLowering, LinExpr, LinearConstraint, LowerOptions, Model, StandardForm, Var, VarSpec,
 };
 use std::time::Duration;
 
@@ -129,8 +128,7 @@ fn disjunctive_model(inst: &Instance) -> Model {
 /// and for at-most-one the LP with every binary at 0; `None` when every one is infeasible.
 fn enumerated_optimum(inst: &Instance, kind: BackendKind, opts: &SolveOptions) -> Option<f64> {
     let mut best: Option<f64> = None;
-    let choices: Vec<Option<usize>> =
-        (0..inst.arms.len()).map(Some).chain(inst.at_most_one.then_some(None)).collect();
+    let choices: Vec<Option<usize>> = (0..inst.arms.len()).map(Some).chain(inst.at_most_one.then_some(None)).collect();
     for choice in choices {
         let mut m = Model::new("arm");
         let (xs, zs) = base(inst, &mut m);
@@ -210,7 +208,10 @@ fn run(kind: BackendKind) {
     }
     eprintln!("{kind}: hull LP strictly stronger on {stronger} of 80; {optimal} optimal, {infeasible} infeasible");
     // not vacuous: the hull is often strictly stronger, and both verdicts occur
-    assert!(stronger >= 10 && optimal >= 30 && infeasible >= 1, "stronger {stronger}, optimal {optimal}, infeasible {infeasible}");
+    assert!(
+        stronger >= 10 && optimal >= 30 && infeasible >= 1,
+        "stronger {stronger}, optimal {optimal}, infeasible {infeasible}"
+    );
 }
 
 #[test]

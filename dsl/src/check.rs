@@ -57,9 +57,9 @@ impl CheckReport {
             &self.disjunctions,
             &self.envelopes,
         ]
-            .iter()
-            .map(|v| v.value)
-            .fold(0.0, f64::max)
+        .iter()
+        .map(|v| v.value)
+        .fold(0.0, f64::max)
     }
 
     /// True when every kind except the exact bilinear residual is within `tol`.

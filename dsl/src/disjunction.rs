@@ -120,7 +120,12 @@ pub struct Disjunction {
 impl Disjunction {
     /// An empty disjunction of which exactly one arm will hold.
     pub fn exactly_one() -> Self {
-        Disjunction { kind: GroupKind::ExactlyOne, arms: Vec::new(), lowering: DisjunctionLowering::default(), name: None }
+        Disjunction {
+            kind: GroupKind::ExactlyOne,
+            arms: Vec::new(),
+            lowering: DisjunctionLowering::default(),
+            name: None,
+        }
     }
 
     /// An empty disjunction of which at most one arm will hold.

@@ -51,8 +51,6 @@ pub use expr::{sum_of_squares, LinExpr, QuadExpr, Square};
 pub use group::{Group, GroupKind};
 pub use indicator::{BigMOverride, Indicator};
 pub use lower::{lower, LowerError, LowerOptions, Lowered};
-pub use model::{
-    AddToModel, BilinearId, ConstraintId, DisjunctionId, GroupId, IndicatorId, Model, Objective, Sense,
-};
+pub use model::{AddToModel, BilinearId, ConstraintId, DisjunctionId, GroupId, IndicatorId, Model, Objective, Sense};
 pub use standard_form::StandardForm;
 pub use var::{Var, VarData, VarKind, VarSpec};

@@ -468,7 +468,11 @@ impl AddToModel for Disjunction {
                 m.check_var(&ctx, v)?;
                 if let Some(first) = owner.insert(v, k) {
                     if first != k {
-                        return Err(ModelError::SharedLocalVar { name, var: m.vars[v.0].name.clone(), arms: (first, k) });
+                        return Err(ModelError::SharedLocalVar {
+                            name,
+                            var: m.vars[v.0].name.clone(),
+                            arms: (first, k),
+                        });
                     }
                 }
             }
@@ -478,7 +482,8 @@ impl AddToModel for Disjunction {
             for c in &arm.constraints {
                 m.check_linear_constraint(&arm_ctx, c)?;
             }
-            let used = arm.constraints.iter().flat_map(|c| c.expr.terms.iter().map(|t| t.0)).chain(arm.local.iter().copied());
+            let used =
+                arm.constraints.iter().flat_map(|c| c.expr.terms.iter().map(|t| t.0)).chain(arm.local.iter().copied());
             for v in used {
                 if selectors.contains_key(&v) {
                     return Err(ModelError::ArmUsesSelector { name, arm: k, var: m.vars[v.0].name.clone() });

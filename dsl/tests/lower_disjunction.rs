@@ -4,13 +4,13 @@
 mod common;
 
 use common::{assert_dump, config, form_violation};
+use mico_dsl::lower::propagate::propagate;
+use mico_dsl::lower::PropagationOptions;
 use mico_dsl::standard_form::{ColumnOrigin, StandardForm};
 use mico_dsl::{
     lower, Disjunction, DisjunctionLowering, GroupKind, LinearConstraint, LowerError, LowerOptions, Model, ModelError,
     Var, VarSpec,
 };
-use mico_dsl::lower::propagate::propagate;
-use mico_dsl::lower::PropagationOptions;
 use proptest::prelude::*;
 
 // ---- the property: same integer-feasible points ------------------------------------------
@@ -45,8 +45,11 @@ fn instance() -> impl Strategy<Value = Instance> {
             prop::collection::vec(row_spec(n), 1..=3),
             prop::option::weighted(0.3, (-2i32..=1, 0i32..=3).prop_map(|(lb, w)| (lb, lb + w))),
         );
-        (boxes, any::<bool>(), prop::collection::vec(arm, 2..=3))
-            .prop_map(|(boxes, at_most_one, arms)| Instance { boxes, at_most_one, arms })
+        (boxes, any::<bool>(), prop::collection::vec(arm, 2..=3)).prop_map(|(boxes, at_most_one, arms)| Instance {
+            boxes,
+            at_most_one,
+            arms,
+        })
     })
 }
 
@@ -362,9 +365,8 @@ fn a_binary_selecting_two_arms_is_an_error() {
     let mut m = Model::new("t");
     let x = m.add_var(VarSpec::continuous(0.0, 2.0).named("x")).unwrap();
     let (z0, _) = two_binaries(&mut m);
-    let e = m
-        .add(Disjunction::exactly_one().arm(z0, [LinearConstraint::leq(x, 1.0)]).arm(z0, []).named("d"))
-        .unwrap_err();
+    let e =
+        m.add(Disjunction::exactly_one().arm(z0, [LinearConstraint::leq(x, 1.0)]).arm(z0, []).named("d")).unwrap_err();
     assert_eq!(e, ModelError::DuplicateArmBinary { name: "d".into(), var: "z0".into(), arms: (0, 1) });
 }
 
@@ -374,7 +376,11 @@ fn an_arm_using_a_selector_is_an_error() {
     let x = m.add_var(VarSpec::continuous(0.0, 2.0).named("x")).unwrap();
     let (z0, z1) = two_binaries(&mut m);
     let e = m
-        .add(Disjunction::exactly_one().arm(z0, [LinearConstraint::leq(x, 1.0)]).arm(z1, [LinearConstraint::leq(x + z0, 1.0)]))
+        .add(
+            Disjunction::exactly_one()
+                .arm(z0, [LinearConstraint::leq(x, 1.0)])
+                .arm(z1, [LinearConstraint::leq(x + z0, 1.0)]),
+        )
         .unwrap_err();
     assert_eq!(e, ModelError::ArmUsesSelector { name: "disj0".into(), arm: 1, var: "z0".into() });
 }
@@ -437,10 +443,7 @@ fn the_hull_of_an_unbounded_variable_is_an_error_naming_it_and_its_bound() {
     )
     .unwrap();
     let e = lower(&m, &LowerOptions::default()).unwrap_err();
-    assert_eq!(
-        e,
-        LowerError::UnboundedHull { disjunction: "d".into(), var: "y".into(), lb: 0.0, ub: f64::INFINITY }
-    );
+    assert_eq!(e, LowerError::UnboundedHull { disjunction: "d".into(), var: "y".into(), lb: 0.0, ub: f64::INFINITY });
     assert!(e.to_string().contains("`y` has bounds [0, inf]"), "{e}");
     // with big-M the `≤` side needs max(x + y) = ∞ too: an error naming the row and the variable
     let forced = LowerOptions { disjunction_lowering: Some(DisjunctionLowering::BigM), ..LowerOptions::default() };
@@ -479,8 +482,13 @@ fn check_reports_the_worst_disjunction() {
     let mut m = Model::new("t");
     let x = m.add_var(VarSpec::continuous(0.0, 4.0).named("x")).unwrap();
     let (z0, z1) = two_binaries(&mut m);
-    m.add(Disjunction::exactly_one().arm(z0, [LinearConstraint::leq(x, 1.0)]).arm(z1, [LinearConstraint::geq(x, 3.0)]).named("d"))
-        .unwrap();
+    m.add(
+        Disjunction::exactly_one()
+            .arm(z0, [LinearConstraint::leq(x, 1.0)])
+            .arm(z1, [LinearConstraint::geq(x, 3.0)])
+            .named("d"),
+    )
+    .unwrap();
     let r = m.check(&[2.0, 1.0, 0.0]).unwrap();
     assert_eq!((r.disjunctions.value, r.disjunctions.at.as_deref()), (1.0, Some("d")));
     assert!(!r.passes_relaxed(1e-9));
