@@ -28,8 +28,8 @@ pub use mico_macros::constraint;
 pub mod prelude {
     pub use mico_backends::{solve_model, BackendKind, SolveOptions, SolveReport, Status};
     pub use mico_dsl::{
-        lower, sum_of_squares, Bilinear, Group, Indicator, LinExpr, LinearConstraint, LowerOptions, McCormickForm,
-        Model, Partition, QuadExpr, Sense, StandardForm, Var, VarKind, VarSpec,
+        lower, sum_of_squares, Bilinear, Disjunction, DisjunctionLowering, Group, Indicator, LinExpr, LinearConstraint,
+        LowerOptions, McCormickForm, Model, Partition, QuadExpr, Sense, StandardForm, Var, VarKind, VarSpec,
     };
     pub use mico_macros::constraint;
 }
