@@ -1,6 +1,7 @@
 //! `mico bench [--backends highs,bnb] [--scenes DIR] [--repeat N] [--time-limit S] [--csv OUT.csv]
-//! [--formulations body,paper] [--symmetry on,off,lex]`: the main job. Solves every scene with every compiled backend
-//! (and every listed formulation), then prints one table.
+//! [--formulations body,paper] [--symmetry on,off,lex] [--disjunctions bigm,hull]`: the main job. Solves
+//! every scene with every compiled backend (and every listed formulation, symmetry choice and
+//! disjunction lowering), then prints one table.
 //!
 //! Each combination runs `--repeat` times when its first run decided (a run stopped by the time
 //! limit is not repeated: its time is the limit); the table shows the median time.
@@ -15,6 +16,7 @@ use mico::contact::formulation::TorqueForm;
 use mico::contact::planner::{plan, Plan, PlanOptions};
 use mico::contact::verdict::Verdict;
 use mico::contact::Scene;
+use mico::dsl::DisjunctionLowering;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -40,6 +42,9 @@ pub struct Args {
     /// Symmetry breaking to compare, comma-separated among `on`, `off`, `lex` (see `mico solve`).
     #[arg(long, value_delimiter = ',', default_value = "off", value_parser = parse_symmetry)]
     symmetry: Vec<Symmetry>,
+    /// Lowerings of the CT3/CT7 disjunctions to compare, comma-separated among `bigm`, `hull`.
+    #[arg(long, value_delimiter = ',', default_value = "bigm")]
+    disjunctions: Vec<DisjunctionLowering>,
     #[command(flatten)]
     model: ModelArgs,
     /// Exact mode (refine and polish until verified or proven infeasible).
@@ -59,6 +64,7 @@ struct Row {
     scene: String,
     formulation: &'static str,
     symmetry: &'static str,
+    disjunctions: DisjunctionLowering,
     backend: &'static str,
     status: String,
     objective: Option<f64>,
@@ -102,6 +108,9 @@ pub fn run(a: Args) -> CliResult {
             o => Err(format!("--formulations: `{o}` is not a formulation (expected body or paper)")),
         })
         .collect::<Result<_, _>>()?;
+    if a.disjunctions.is_empty() {
+        return Err("--disjunctions: expected at least one of bigm, hull".into());
+    }
     if a.repeat == 0 {
         return Err("--repeat 0 is invalid: expected at least 1".into());
     }
@@ -117,7 +126,7 @@ pub fn run(a: Args) -> CliResult {
     }
     let scenes: Vec<Scene> = files.iter().map(Scene::load).collect::<Result<_, _>>()?;
 
-    let total = (scenes.len() * backends.len() * forms.len() * a.symmetry.len()) as u64;
+    let total = (scenes.len() * backends.len() * forms.len() * a.symmetry.len() * a.disjunctions.len()) as u64;
     let bar = ProgressBar::new(total);
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} {elapsed_precise} {msg}")
@@ -125,11 +134,26 @@ pub fn run(a: Args) -> CliResult {
     );
     let mut rows = Vec::new();
     for scene in &scenes {
-        for (&form, &symmetry) in forms.iter().flat_map(|f| a.symmetry.iter().map(move |s| (f, s))) {
+        let mut combos = Vec::new();
+        for &f in &forms {
+            for &sym in &a.symmetry {
+                for &d in &a.disjunctions {
+                    combos.push((f, sym, d));
+                }
+            }
+        }
+        for &(form, symmetry, disj) in &combos {
             for &backend in &backends {
-                bar.set_message(format!("{} / {} / {}", scene.name(), form_name(form), backend));
+                bar.set_message(format!(
+                    "{} / {} / {} / {disj} / {}",
+                    scene.name(),
+                    form_name(form),
+                    symmetry.name(),
+                    backend
+                ));
                 let mut formulation = a.model.formulation_with(symmetry);
                 formulation.torque = form;
+                formulation.disjunctions = disj;
                 let opts = PlanOptions {
                     backend,
                     solve: SolveOptions { time_limit: time_limit(Some(a.time_limit))?, ..SolveOptions::default() },
@@ -166,6 +190,7 @@ pub fn run(a: Args) -> CliResult {
                     scene: scene.name().to_string(),
                     formulation: form_name(form),
                     symmetry: symmetry.name(),
+                    disjunctions: disj,
                     backend: backend.name(),
                     status: s.status.as_str().to_string(),
                     objective: s.objective,
@@ -207,10 +232,11 @@ fn table(rows: &[Row], repeat: usize, limit: f64) -> String {
     let _ = writeln!(s, "median of {repeat} runs for decided solves; per-solve time limit {limit} s");
     let _ = writeln!(
         s,
-        "{:<31} {:<5} {:<4} {:<5} {:<10} {:>12} {:>12} {:>8} {:>8} {:>7} {:<17} {:>9} {:>6} {:>12}",
+        "{:<31} {:<5} {:<4} {:<4} {:<5} {:<10} {:>12} {:>12} {:>8} {:>8} {:>7} {:<17} {:>9} {:>6} {:>12}",
         "scene",
         "form",
         "sym",
+        "disj",
         "back",
         "status",
         "objective",
@@ -226,10 +252,11 @@ fn table(rows: &[Row], repeat: usize, limit: f64) -> String {
     for r in rows {
         let _ = writeln!(
             s,
-            "{:<31} {:<5} {:<4} {:<5} {:<10} {:>12} {:>12} {:>8} {:>8.3} {:>7} {:<17} {:>9} {:>6} {:>12}",
+            "{:<31} {:<5} {:<4} {:<4} {:<5} {:<10} {:>12} {:>12} {:>8} {:>8.3} {:>7} {:<17} {:>9} {:>6} {:>12}",
             r.scene,
             r.formulation,
             r.symmetry,
+            r.disjunctions.to_string(),
             r.backend,
             r.status,
             num(r.objective),
@@ -248,16 +275,17 @@ fn table(rows: &[Row], repeat: usize, limit: f64) -> String {
 
 fn csv(rows: &[Row]) -> String {
     let mut s = String::from(
-        "scene,formulation,symmetry,backend,status,objective,bound,gap,median_seconds,nodes,columns,integers,rows,verdict,worst_torque_residual,refinement_rounds,exact_bound\n",
+        "scene,formulation,symmetry,disjunctions,backend,status,objective,bound,gap,median_seconds,nodes,columns,integers,rows,verdict,worst_torque_residual,refinement_rounds,exact_bound\n",
     );
     let o = |x: Option<f64>| x.map(|v| v.to_string()).unwrap_or_default();
     for r in rows {
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             r.scene,
             r.formulation,
             r.symmetry,
+            r.disjunctions,
             r.backend,
             r.status,
             o(r.objective),

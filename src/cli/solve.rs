@@ -1,6 +1,6 @@
 //! `mico solve SCENE.toml [--backend highs|bnb] [--time-limit S] [--gap G] [--json OUT.json]
 //! [--svg OUT.svg] [--animation OUT.svg] [--write-mps OUT.mps] [--write-lp OUT.lp]
-//! [--symmetry on|off|lex] [--priorities on|off] [--print-bounds]`
+//! [--symmetry on|off|lex] [--priorities on|off] [--disjunctions bigm|hull] [--print-bounds]`
 
 use super::solver_args::SolverArgs;
 use super::CliResult;
@@ -11,7 +11,7 @@ use mico::contact::verdict::Verdict;
 use mico::contact::{render, Scene};
 use mico::dsl::io::{write_lp, write_mps};
 use mico::dsl::lower::report::bounds_table;
-use mico::dsl::{lower, LowerOptions, McCormickForm};
+use mico::dsl::{lower, DisjunctionLowering, LowerOptions, McCormickForm};
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
@@ -99,6 +99,7 @@ impl ModelArgs {
             pieces: self.pieces,
             cost: self.cost,
             branching_priorities: self.priorities,
+            disjunctions: DisjunctionLowering::default(),
             ..FormulationOptions::default()
         }
     }
@@ -129,6 +130,9 @@ pub struct Args {
     /// Before solving, print every derived big-M and every McCormick envelope's ranges.
     #[arg(long)]
     print_bounds: bool,
+    /// Lowering of the facet (CT3) and region (CT7) disjunctions: `bigm` or `hull`.
+    #[arg(long, default_value = "bigm")]
+    disjunctions: DisjunctionLowering,
     /// Write the plan as JSON.
     #[arg(long)]
     json: Option<PathBuf>,
@@ -165,7 +169,8 @@ pub fn run(a: Args) -> CliResult {
     let backend = a.solver.backend()?;
     let solve = a.solver.options()?;
     let scene = Scene::load(&a.scene)?;
-    let formulation = a.model.formulation_with(a.symmetry);
+    let mut formulation = a.model.formulation_with(a.symmetry);
+    formulation.disjunctions = a.disjunctions;
     let opts = PlanOptions { backend, solve, formulation, ..PlanOptions::default() };
     let prepared = prepare(&scene, &opts.formulation, &LowerOptions::default())?;
     if a.print_bounds {

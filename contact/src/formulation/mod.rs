@@ -7,9 +7,10 @@
 //! [`extract`] turns a solver's point back into a [`crate::Solution`]. Optional strengthening:
 //! [`symmetry`] (order interchangeable fingers) and [`priorities`] (branching priorities).
 //!
-//! No big-M constant appears here: every implication is an [`mico_dsl::Indicator`] whose M the
-//! DSL derives from variable bounds, and every bound is derived from the scene (workspace,
-//! force limits, object geometry).
+//! No big-M constant appears here: every implication is an [`mico_dsl::Indicator`] or a
+//! [`mico_dsl::Disjunction`] arm (CT3, CT7) whose M the DSL derives from variable bounds — or,
+//! with [`FormulationOptions::disjunctions`] = hull, no M at all — and every bound is derived
+//! from the scene (workspace, force limits, object geometry).
 
 pub mod assignment;
 pub mod cost;
@@ -24,7 +25,7 @@ pub mod torque;
 pub mod variables;
 
 use crate::scene::Scene;
-use mico_dsl::{McCormickForm, Model, ModelError};
+use mico_dsl::{DisjunctionLowering, McCormickForm, Model, ModelError};
 pub use symmetry::SymmetryOrder;
 use thiserror::Error;
 pub use variables::{EnvironmentVars, FacetVars, FingerVars, Handles, TorqueVars};
@@ -95,6 +96,9 @@ pub struct FormulationOptions {
     pub symmetry_order: SymmetryOrder,
     /// Give the binaries branching priorities ([`priorities`]: facets, regions, cells).
     pub branching_priorities: bool,
+    /// How the facet (CT3) and region (CT7) disjunctions are lowered: big-M indicators (the
+    /// paper's form) or the convex hull.
+    pub disjunctions: DisjunctionLowering,
 }
 
 impl Default for FormulationOptions {
@@ -109,6 +113,7 @@ impl Default for FormulationOptions {
             symmetry_breaking: false,
             symmetry_order: SymmetryOrder::default(),
             branching_priorities: true,
+            disjunctions: DisjunctionLowering::BigM,
         }
     }
 }
@@ -150,10 +155,10 @@ pub fn formulate(scene: &Scene, options: &FormulationOptions) -> Result<ContactM
     }
     let mut model = Model::new(scene.name());
     let mut h = variables::create(&mut model, scene, options)?;
-    assignment::add(&mut model, scene, &h)?;
+    assignment::add(&mut model, scene, &h, options.disjunctions)?;
     sticking::add(&mut model, scene, &h)?;
     environment::add(&mut model, scene, &h)?;
-    regions::add(&mut model, scene, &h)?;
+    regions::add(&mut model, scene, &h, options.disjunctions)?;
     torque::add(&mut model, scene, &mut h, options.torque, options.mccormick_form, pieces)?;
     dynamics::add(&mut model, scene, &h)?;
     cost::set(&mut model, scene, &h, options.cost)?;
