@@ -155,9 +155,13 @@ pub(crate) fn solve(session: &mut Session<'_>) -> Result<SolveReport, BackendErr
                 detail: format!("HiGHS did not solve the model: {name}"),
             });
         }
-        if let Some(b) = r.bound {
-            if matches!(r.outcome, Outcome::Optimal | Outcome::TimeLimit | Outcome::NodeLimit) {
-                best_bound = Some(best_bound.map_or(b, |bb: f64| bb.max(b)));
+        let round_bound =
+            r.bound.filter(|_| matches!(r.outcome, Outcome::Optimal | Outcome::TimeLimit | Outcome::NodeLimit));
+        if let Some(b) = round_bound {
+            let (merged, note) = merge_round_bound(best_bound, b);
+            best_bound = Some(merged);
+            if let Some(n) = note {
+                session.notes.push(format!("round {rounds}: {n}"));
             }
         }
         let Some(x) = r.x.clone() else {
@@ -240,6 +244,16 @@ pub(crate) fn solve(session: &mut Session<'_>) -> Result<SolveReport, BackendErr
         }
 
         let upper = best.as_ref().map_or(f64::INFINITY, |b| b.cost);
+        if let Some(lb) = best_bound.filter(|&lb| bound_above_point(lb, upper)) {
+            // A lower bound above a feasible point's true cost is wrong (an earlier MILP was
+            // reported optimal when it was not): keep only this round's bound, if consistent.
+            best_bound = round_bound.filter(|&b| !bound_above_point(b, upper));
+            session.notes.push(format!(
+                "round {rounds}: HiGHS's bound {lb:.9e} lies above the true cost {upper:.9e} of a feasible point; \
+                 discarded (kept {})",
+                best_bound.map_or("none".to_string(), |b| format!("{b:.9e}"))
+            ));
+        }
         if opts.verbose {
             eprintln!(
                 "highs OA round {rounds} ({:.3}s): MILP `{}` surrogate {:.9e} true {:.9e} best {:.9e} bound {} cuts {}",
@@ -396,9 +410,57 @@ pub(crate) fn solve(session: &mut Session<'_>) -> Result<SolveReport, BackendErr
     Ok(report)
 }
 
+/// Slack allowed between MILP bounds of successive rounds, and between a bound and a feasible
+/// point's cost, before they count as contradictions (HiGHS's tolerances move them slightly).
+fn bound_slack(v: f64) -> f64 {
+    1e-6 * v.abs().max(1.0)
+}
+
+/// True when a lower bound lies above a feasible point's cost by more than [`bound_slack`].
+fn bound_above_point(bound: f64, cost: f64) -> bool {
+    cost.is_finite() && bound > cost + bound_slack(cost)
+}
+
+/// Merges a round's MILP bound into the bound so far. Every round's MILP relaxes the MIQP and
+/// has all the earlier rounds' cuts, so its bound can only rise; a drop beyond [`bound_slack`]
+/// means an earlier round was reported optimal when it was not, so the smaller (this round's)
+/// bound is kept, with a note saying so.
+fn merge_round_bound(so_far: Option<f64>, round: f64) -> (f64, Option<String>) {
+    match so_far {
+        Some(b) if round < b - bound_slack(b) => (
+            round,
+            Some(format!(
+                "HiGHS's bound fell from {b:.9e} to {round:.9e} after adding cuts, which a correct \
+                 solve cannot do; kept the smaller"
+            )),
+        ),
+        Some(b) => (b.max(round), None),
+        None => (round, None),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn round_bounds_rise_and_a_drop_keeps_the_smaller() {
+        assert_eq!(merge_round_bound(None, -10.0), (-10.0, None));
+        assert_eq!(merge_round_bound(Some(-10.0), -9.0), (-9.0, None));
+        // A tiny drop is tolerance, not a contradiction.
+        assert_eq!(merge_round_bound(Some(-10.0), -10.000001), (-10.0, None));
+        // The case seen on HiGHS: round 1 "optimal" at -807.5, round 2 at -922.4.
+        let (b, note) = merge_round_bound(Some(-807.5), -922.4);
+        assert_eq!(b, -922.4);
+        assert!(note.is_some_and(|n| n.contains("fell")));
+    }
+
+    #[test]
+    fn a_bound_above_a_feasible_cost_is_detected() {
+        assert!(bound_above_point(-807.5, -921.4));
+        assert!(!bound_above_point(-921.4000001, -921.4));
+        assert!(!bound_above_point(5.0, f64::INFINITY));
+    }
 
     #[test]
     fn gap_closure_is_absolute_or_relative() {
