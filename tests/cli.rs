@@ -187,3 +187,17 @@ fn print_bounds_lists_real_big_m_rows_and_envelopes() {
     let o = mico(&["solve", path.to_str().unwrap(), "--time-limit", "30"]);
     assert!(!String::from_utf8_lossy(&o.stdout).contains("big-M ("));
 }
+
+#[test]
+fn bench_only_runs_the_named_scenes_and_rejects_unknown_ones() {
+    let scenes = root().join("contact/scenes").display().to_string();
+    let out = mico(&["bench", "--scenes", &scenes, "--only", "block_lift_1f", "--repeat", "1", "--time-limit", "8"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let table = String::from_utf8_lossy(&out.stdout);
+    assert!(table.contains("block_lift_1f"), "{table}");
+    assert!(!table.contains("block_lift_2f"), "{table}");
+    let out = mico(&["bench", "--scenes", &scenes, "--only", "no_such_scene"]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("no_such_scene"), "{err}");
+}

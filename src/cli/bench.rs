@@ -30,6 +30,9 @@ pub struct Args {
     /// Folder of scene files (`*.toml`); default: the paper's problem set.
     #[arg(long)]
     scenes: Option<PathBuf>,
+    /// Only the scenes with these names (comma-separated), from the folder.
+    #[arg(long, value_delimiter = ',')]
+    only: Option<Vec<String>>,
     /// Runs per decided combination (median reported).
     #[arg(long, default_value_t = 3)]
     repeat: usize,
@@ -124,7 +127,13 @@ pub fn run(a: Args) -> CliResult {
     if files.is_empty() {
         return Err(format!("--scenes `{}` holds no .toml scene", dir.display()).into());
     }
-    let scenes: Vec<Scene> = files.iter().map(Scene::load).collect::<Result<_, _>>()?;
+    let mut scenes: Vec<Scene> = files.iter().map(Scene::load).collect::<Result<_, _>>()?;
+    if let Some(only) = &a.only {
+        if let Some(missing) = only.iter().find(|n| !scenes.iter().any(|s| s.name() == n.as_str())) {
+            return Err(format!("--only: no scene named `{missing}` in `{}`", dir.display()).into());
+        }
+        scenes.retain(|s| only.iter().any(|n| n == s.name()));
+    }
 
     let total = (scenes.len() * backends.len() * forms.len() * a.symmetry.len() * a.disjunctions.len()) as u64;
     let bar = ProgressBar::new(total);
