@@ -78,6 +78,6 @@ fn bench_compares_the_lowerings_side_by_side() {
     let lines: Vec<&str> = text.lines().collect();
     assert!(lines[0].starts_with("scene,formulation,symmetry,disjunctions,backend,status"), "{}", lines[0]);
     assert_eq!(lines.len(), 3, "{text}");
-    assert!(lines[1].starts_with(&format!("block_lift_1f,body,off,bigm,{backend},infeasible")), "{}", lines[1]);
-    assert!(lines[2].starts_with(&format!("block_lift_1f,body,off,hull,{backend},infeasible")), "{}", lines[2]);
+    assert!(lines[1].starts_with(&format!("block_lift_1f,body,on,bigm,{backend},infeasible")), "{}", lines[1]);
+    assert!(lines[2].starts_with(&format!("block_lift_1f,body,on,hull,{backend},infeasible")), "{}", lines[2]);
 }

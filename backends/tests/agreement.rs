@@ -7,22 +7,11 @@ use mico_backends::{solve_model, BackendKind, SolveOptions, Status};
 use mico_dsl::{Group, LinExpr, LinearConstraint, LowerOptions, Model, VarSpec};
 use std::time::Duration;
 
-/// A small deterministic generator (xorshift), so the instances are the same on every run.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-}
+mod xorshift;
+use xorshift::Rng;
 
 fn random_milp(seed: u64) -> Model {
-    let mut r = Rng(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1);
+    let mut r = Rng::seeded(seed);
     let mut m = Model::new(format!("milp{seed}"));
     let nb = 3 + (r.next() * 6.0) as usize;
     let nc = 2 + (r.next() * 4.0) as usize;

@@ -12,22 +12,8 @@ use mico_dsl::{
 };
 use std::time::Duration;
 
-/// xorshift, so the instances are the same on every run.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-    fn int(&mut self, lo: i32, hi: i32) -> f64 {
-        (lo as f64 + ((hi - lo + 1) as f64 * self.next()).floor()).min(hi as f64)
-    }
-}
+mod xorshift;
+use xorshift::Rng;
 
 /// One arm as data: rows `(coefficients, lb, ub)` over the shared variables.
 type ArmRows = Vec<(Vec<f64>, f64, f64)>;
@@ -41,7 +27,7 @@ struct Instance {
 }
 
 fn random_instance(seed: u64) -> Instance {
-    let mut r = Rng(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1);
+    let mut r = Rng::seeded(seed);
     let n = 1 + (r.next() * 3.0) as usize;
     let boxes: Vec<(f64, f64)> = (0..n)
         .map(|_| {

@@ -9,24 +9,13 @@ use mico_backends::{solve_model, BackendKind, Range, RangeQuery, SolveOptions, S
 use mico_dsl::{lower, Group, LinExpr, LinearConstraint, LowerOptions, Model, Var, VarSpec};
 use std::time::Duration;
 
-/// A small deterministic generator (xorshift), so the instances are the same on every run.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-}
+mod xorshift;
+use xorshift::Rng;
 
 /// Three binaries in an exactly-one group, each switching a box on the continuous variables
 /// (`z_k = 1 ⇒ x ∈ box_k`, written with bound-derived big-M rows), plus random rows.
 fn random_model(seed: u64) -> (Model, Vec<Var>, Vec<Var>) {
-    let mut r = Rng(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1);
+    let mut r = Rng::seeded(seed);
     let mut m = Model::new(format!("tighten{seed}"));
     let bins: Vec<Var> = (0..3).map(|_| m.add_var(VarSpec::binary()).unwrap()).collect();
     let xs: Vec<Var> = (0..3).map(|_| m.add_var(VarSpec::continuous(-10.0, 10.0)).unwrap()).collect();

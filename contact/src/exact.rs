@@ -60,6 +60,8 @@ pub struct ExactPlan {
     pub seconds: f64,
     /// Nodes summed over all rounds.
     pub nodes: u64,
+    /// The bound tightening, when it ran (the torque factors' bounds before and after).
+    pub tightening: Option<crate::tighten::Tightening>,
 }
 
 /// Plans a scene in exact mode.
@@ -70,6 +72,7 @@ pub fn plan_exact(scene: &Scene, opts: &PlanOptions, exact: &ExactOptions) -> Re
     let mut nodes = 0;
     let mut round = 0u32;
     let mut tightened = exact.tighten_passes == 0;
+    let mut tightening = None;
     let deadline = opts.solve.time_limit.map(|l| start + l);
     loop {
         let mut solve = opts.solve.clone();
@@ -90,7 +93,14 @@ pub fn plan_exact(scene: &Scene, opts: &PlanOptions, exact: &ExactOptions) -> Re
                     presolve_infeasible: Some(format!("bound propagation: `{var}` in [{lb}, {ub}] by {rows:?}")),
                 };
                 let plan = crate::planner::solve_prepared(scene, &prepared, opts)?;
-                return Ok(finish(plan, Verdict::ProvenInfeasible, round, None, exact_bound, start, nodes));
+                return Ok(finish(
+                    plan,
+                    Verdict::ProvenInfeasible,
+                    round,
+                    None,
+                    exact_bound,
+                    Progress { start, nodes, tightening: tightening.clone() },
+                ));
             }
             Err(e) => return Err(e.into()),
         };
@@ -110,9 +120,25 @@ pub fn plan_exact(scene: &Scene, opts: &PlanOptions, exact: &ExactOptions) -> Re
         let plan = Plan { solution, report, verification, size };
         match verdict {
             Verdict::Verified | Verdict::ProvenInfeasible => {
-                return Ok(finish(plan, verdict, round, worst, exact_bound, start, nodes));
+                return Ok(finish(
+                    plan,
+                    verdict,
+                    round,
+                    worst,
+                    exact_bound,
+                    Progress { start, nodes, tightening: tightening.clone() },
+                ));
             }
-            Verdict::Undecided => return Ok(finish(plan, Verdict::Undecided, round, worst, exact_bound, start, nodes)),
+            Verdict::Undecided => {
+                return Ok(finish(
+                    plan,
+                    Verdict::Undecided,
+                    round,
+                    worst,
+                    exact_bound,
+                    Progress { start, nodes, tightening: tightening.clone() },
+                ))
+            }
             Verdict::Relaxed => {}
         }
         // Try the exact problem at the plan's contact locations before refining.
@@ -129,22 +155,44 @@ pub fn plan_exact(scene: &Scene, opts: &PlanOptions, exact: &ExactOptions) -> Re
                     _ => None,
                 };
                 polished.solution.nodes = Some(nodes);
-                return Ok(finish(polished, Verdict::Verified, round, worst, exact_bound, start, nodes));
+                return Ok(finish(
+                    polished,
+                    Verdict::Verified,
+                    round,
+                    worst,
+                    exact_bound,
+                    Progress { start, nodes, tightening: tightening.clone() },
+                ));
             }
         }
         let out_of_time = opts.solve.time_limit.is_some_and(|l| start.elapsed() >= l);
         if round >= exact.max_rounds || out_of_time || !plan.report.status.is_decided() {
-            return Ok(finish(plan, Verdict::Undecided, round, worst, exact_bound, start, nodes));
+            return Ok(finish(
+                plan,
+                Verdict::Undecided,
+                round,
+                worst,
+                exact_bound,
+                Progress { start, nodes, tightening: tightening.clone() },
+            ));
         }
         if !tightened {
             // The plan uses the envelopes' slack: before refining, derive the factors' bounds
             // from the physics (OBBT over facet cases) and solve again over the tighter box.
             tightened = true;
             let t = tighten_factors(&mut contact, opts.backend, &opts.lower, &solve, exact.tighten_passes)?;
+            tightening = Some(t.clone());
             if let Some(why) = t.infeasible {
                 let prepared = Prepared { contact, form: None, presolve_infeasible: Some(why) };
                 let plan = crate::planner::solve_prepared(scene, &prepared, opts)?;
-                return Ok(finish(plan, Verdict::ProvenInfeasible, round + 1, None, exact_bound, start, nodes));
+                return Ok(finish(
+                    plan,
+                    Verdict::ProvenInfeasible,
+                    round + 1,
+                    None,
+                    exact_bound,
+                    Progress { start, nodes, tightening: tightening.clone() },
+                ));
             }
             round += 1;
             continue;
@@ -175,7 +223,14 @@ pub fn plan_exact(scene: &Scene, opts: &PlanOptions, exact: &ExactOptions) -> Re
         refined += add_disc_cuts(scene, &mut contact, &values, "refine")?;
         if refined == 0 {
             // The plan fails for a reason refinement cannot address (e.g. solver accuracy).
-            return Ok(finish(plan, Verdict::Undecided, round, worst, exact_bound, start, nodes));
+            return Ok(finish(
+                plan,
+                Verdict::Undecided,
+                round,
+                worst,
+                exact_bound,
+                Progress { start, nodes, tightening: tightening.clone() },
+            ));
         }
         round += 1;
     }
@@ -280,14 +335,20 @@ fn add_disc_cuts(
     Ok(added)
 }
 
+/// What every outcome of [`plan_exact`] carries besides its plan and verdict.
+struct Progress {
+    start: Instant,
+    nodes: u64,
+    tightening: Option<crate::tighten::Tightening>,
+}
+
 fn finish(
     mut plan: Plan,
     verdict: Verdict,
     rounds: u32,
     worst: Option<f64>,
     exact_bound: Option<f64>,
-    start: Instant,
-    nodes: u64,
+    progress: Progress,
 ) -> ExactPlan {
     let s = &mut plan.solution;
     s.verdict = Some(verdict.as_str().to_string());
@@ -300,7 +361,8 @@ fn finish(
         rounds,
         worst_torque_residual: worst,
         exact_bound,
-        seconds: start.elapsed().as_secs_f64(),
-        nodes,
+        seconds: progress.start.elapsed().as_secs_f64(),
+        nodes: progress.nodes,
+        tightening: progress.tightening,
     }
 }

@@ -25,37 +25,29 @@ fn exact(name: &str) -> (Verdict, mico_contact::exact::ExactPlan) {
     (e.verdict, e)
 }
 
-fn assert_verified_or_undecided(name: &str) {
+fn assert_verified(name: &str) {
     let (verdict, e) = exact(name);
-    match verdict {
-        Verdict::Verified => {
-            let v = e.plan.verification.as_ref().expect("a verified plan has a report");
-            assert!(v.passed(), "{name}:\n{v}");
-            assert!(v.worst_torque_residual() <= 1e-6, "{name}");
-            let (lo, hi) = (e.exact_bound.unwrap_or(f64::NEG_INFINITY), e.plan.solution.objective.unwrap_or(f64::NAN));
-            assert!(lo <= hi + 1e-6 * hi.abs().max(1.0), "{name}: bracket [{lo}, {hi}]");
-            assert_eq!(e.plan.solution.verdict.as_deref(), Some("verified"));
-        }
-        Verdict::Undecided => {
-            // Only at the limit; never for a scene whose relaxation gave a plan we could not refine.
-            assert!(e.seconds >= TIME_LIMIT.as_secs_f64() * 0.9 || e.rounds > 0, "{name}: undecided early");
-        }
-        other => panic!("{name}: feasible scene ended {other}"),
-    }
+    assert_eq!(verdict, Verdict::Verified, "{name}: {:?}", e.plan.solution.status);
+    let v = e.plan.verification.as_ref().expect("a verified plan has a report");
+    assert!(v.passed(), "{name}:\n{v}");
+    assert!(v.worst_torque_residual() <= 1e-6, "{name}");
+    let (lo, hi) = (e.exact_bound.unwrap_or(f64::NEG_INFINITY), e.plan.solution.objective.unwrap_or(f64::NAN));
+    assert!(lo <= hi + 1e-6 * hi.abs().max(1.0), "{name}: bracket [{lo}, {hi}]");
+    assert_eq!(e.plan.solution.verdict.as_deref(), Some("verified"));
 }
 
 #[test]
 fn feasible_primitives_end_verified() {
     for name in ["block_slide_1f", "tool_slide_1f", "tool_pivot_1f", "block_lift_2f"] {
-        let (verdict, _) = exact(name);
-        assert_eq!(verdict, Verdict::Verified, "{name}");
+        assert_verified(name);
     }
 }
 
 #[test]
-fn two_finger_pivots_end_verified_or_at_the_limit() {
-    for name in ["block_pivot_2f", "triangle_pivot_2f"] {
-        assert_verified_or_undecided(name);
+fn two_finger_scenes_end_verified() {
+    // These decide well inside the limit on `bnb` (0.7–2.2 s in the release bench).
+    for name in ["block_pivot_2f", "triangle_pivot_2f", "transverse_rotate_2f"] {
+        assert_verified(name);
     }
 }
 

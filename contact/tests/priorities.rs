@@ -47,7 +47,8 @@ fn priorities_reach_the_right_columns() {
     assert_eq!(facets, t * n * scene.object().finger_facets().len());
     assert_eq!(regions, t * n * scene.regions().len());
     assert_eq!(cells, t * n * scene.model().mccormick_pieces);
-    assert!(priorities::FACET > priorities::REGION && priorities::REGION > priorities::CELL);
+    // The order itself is checked when the test compiles.
+    const { assert!(priorities::FACET > priorities::REGION && priorities::REGION > priorities::CELL) };
 }
 
 #[test]

@@ -26,11 +26,14 @@ struct RowSpec {
     width: i32,
 }
 
+/// One arm: its rows, and optionally a local variable's box.
+type ArmSpec = (Vec<RowSpec>, Option<(i32, i32)>);
+
 #[derive(Clone, Debug)]
 struct Instance {
     boxes: Vec<(i32, i32)>,
     at_most_one: bool,
-    arms: Vec<(Vec<RowSpec>, Option<(i32, i32)>)>,
+    arms: Vec<ArmSpec>,
 }
 
 fn row_spec(n: usize) -> impl Strategy<Value = RowSpec> {

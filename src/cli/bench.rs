@@ -43,7 +43,7 @@ pub struct Args {
     #[arg(long, value_delimiter = ',', default_value = "body")]
     formulations: Vec<String>,
     /// Symmetry breaking to compare, comma-separated among `on`, `off`, `lex` (see `mico solve`).
-    #[arg(long, value_delimiter = ',', default_value = "off", value_parser = parse_symmetry)]
+    #[arg(long, value_delimiter = ',', default_value = "on", value_parser = parse_symmetry)]
     symmetry: Vec<Symmetry>,
     /// Lowerings of the CT3/CT7 disjunctions to compare, comma-separated among `bigm`, `hull`.
     #[arg(long, value_delimiter = ',', default_value = "bigm")]

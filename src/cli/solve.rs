@@ -125,7 +125,7 @@ pub struct Args {
     model: ModelArgs,
     /// Symmetry breaking between interchangeable fingers: `on` (ordered by their facet at the
     /// first step), `lex` (also lexicographically over the first steps) or `off`.
-    #[arg(long, default_value = "off", value_parser = parse_symmetry)]
+    #[arg(long, default_value = "on", value_parser = parse_symmetry)]
     symmetry: Symmetry,
     /// Before solving, print every derived big-M and every McCormick envelope's ranges.
     #[arg(long)]
@@ -198,6 +198,24 @@ pub fn run(a: Args) -> CliResult {
             &ExactOptions { tolerance: a.tolerance, tighten_passes: a.tighten_passes, ..ExactOptions::default() },
         )?;
         let summary = (e.verdict, e.rounds, e.seconds);
+        if let Some(t) = &e.tightening {
+            let narrowed = t.factors.iter().filter(|f| f.after != f.before).count();
+            println!(
+                "tightening {} LPs, {:.3} s: {narrowed} of {} torque factors narrowed{}",
+                t.lps,
+                t.seconds,
+                t.factors.len(),
+                t.infeasible.as_ref().map_or(String::new(), |w| format!("; infeasible: {w}"))
+            );
+            if a.print_bounds {
+                for f in &t.factors {
+                    println!(
+                        "  {:<24} [{:.6e}, {:.6e}] -> [{:.6e}, {:.6e}]",
+                        f.name, f.before.0, f.before.1, f.after.0, f.after.1
+                    );
+                }
+            }
+        }
         (e.plan, Some(summary))
     } else {
         (solve_prepared(&scene, &prepared, &opts)?, None)

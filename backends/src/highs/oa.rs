@@ -111,6 +111,8 @@ pub(crate) fn solve(session: &mut Session<'_>) -> Result<SolveReport, BackendErr
     let mut status: Option<Status> = None;
     let (mut rounds, mut cuts_added, mut qp_solves, mut qp_improved) = (0usize, 0usize, 0usize, 0usize);
     let max_rounds = settings.max_oa_rounds.max(1);
+    // The smallest feasibility tolerance this solve may ask HiGHS for.
+    let mut tolerance_floor = MIN_FEAS_TOL;
 
     while rounds < max_rounds {
         if session.time_up() {
@@ -149,6 +151,19 @@ pub(crate) fn solve(session: &mut Session<'_>) -> Result<SolveReport, BackendErr
             bound_floor: best_bound,
         };
         let r: RunResult = session.run_with(&mut built, &ctx)?;
+        if matches!(r.outcome, Outcome::Infeasible) && best.is_some() && session.feas_tol < opts.feasibility_tol {
+            // Tangent cuts never cut off a feasible point, so "infeasible" after tightening the
+            // feasibility tolerance means HiGHS cannot meet it (seen at 1e-10 on an objective of
+            // 3e-3): go back to the requested tolerance for good and solve the round again.
+            session.notes.push(format!(
+                "round {rounds}: HiGHS found the model infeasible at feasibility tolerance {:e}; back to {:e}, \
+                 no further tightening",
+                session.feas_tol, opts.feasibility_tol
+            ));
+            session.feas_tol = opts.feasibility_tol;
+            tolerance_floor = opts.feasibility_tol;
+            continue;
+        }
         if let Outcome::Error(name) = r.outcome {
             return Err(BackendError::Solver {
                 backend: NAME,
@@ -299,7 +314,7 @@ pub(crate) fn solve(session: &mut Session<'_>) -> Result<SolveReport, BackendErr
             .as_ref()
             .map_or(0.0, |b| epis.iter().map(|e| e.weight * (1.0 + 2.0 * e.inner(&b.x).abs())).sum::<f64>());
         if sensitivity > 0.0 {
-            let wanted = (0.05 * budget / sensitivity).max(MIN_FEAS_TOL);
+            let wanted = (0.05 * budget / sensitivity).max(tolerance_floor);
             if wanted < 0.5 * session.feas_tol {
                 session.feas_tol = wanted;
                 session.notes.push(format!(
@@ -346,7 +361,8 @@ pub(crate) fn solve(session: &mut Session<'_>) -> Result<SolveReport, BackendErr
                 session
                     .notes
                     .push(format!("round {rounds}: no cut separates; MILP gaps tightened to {rel:e} / {abs:e}"));
-            } else if session.tighten_tolerance() {
+            } else if session.feas_tol > tolerance_floor && session.tighten_tolerance() {
+                session.feas_tol = session.feas_tol.max(tolerance_floor);
                 session.notes.push(format!(
                     "round {rounds}: no cut separates; HiGHS feasibility tolerance tightened to {:e}",
                     session.feas_tol

@@ -108,9 +108,10 @@ impl Default for FormulationOptions {
             mccormick_form: McCormickForm::Hull,
             pieces: None,
             cost: CostTerms::default(),
-            // Measured on bnb (BENCHMARKS.md): priorities cut nodes 1.7–4.5×; symmetry
-            // breaking is a wash on the 2-finger scenes, so it stays opt-in.
-            symmetry_breaking: false,
+            // Measured (BENCHMARKS.md): priorities cut bnb's nodes 1.7–4.5×; ordering the
+            // fingers by their first-step facet speeds up every 2-finger T = 5 scene, HiGHS
+            // 2.2–3.7×, bnb up to 1.3×, with the same optima.
+            symmetry_breaking: true,
             symmetry_order: SymmetryOrder::default(),
             branching_priorities: true,
             disjunctions: DisjunctionLowering::BigM,
