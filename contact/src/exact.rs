@@ -74,6 +74,19 @@ pub fn plan_exact(scene: &Scene, opts: &PlanOptions, exact: &ExactOptions) -> Re
     let mut tightened = exact.tighten_passes == 0;
     let mut tightening = None;
     let deadline = opts.solve.time_limit.map(|l| start + l);
+    // Every exit carries the bracket so far and the bookkeeping.
+    macro_rules! done {
+        ($plan:expr, $verdict:expr, $round:expr, $worst:expr) => {
+            return Ok(finish(
+                $plan,
+                $verdict,
+                $round,
+                $worst,
+                exact_bound,
+                Progress { start, nodes, tightening: tightening.clone() },
+            ))
+        };
+    }
     loop {
         let mut solve = opts.solve.clone();
         if let Some(limit) = opts.solve.time_limit {
@@ -93,14 +106,7 @@ pub fn plan_exact(scene: &Scene, opts: &PlanOptions, exact: &ExactOptions) -> Re
                     presolve_infeasible: Some(format!("bound propagation: `{var}` in [{lb}, {ub}] by {rows:?}")),
                 };
                 let plan = crate::planner::solve_prepared(scene, &prepared, opts)?;
-                return Ok(finish(
-                    plan,
-                    Verdict::ProvenInfeasible,
-                    round,
-                    None,
-                    exact_bound,
-                    Progress { start, nodes, tightening: tightening.clone() },
-                ));
+                done!(plan, Verdict::ProvenInfeasible, round, None);
             }
             Err(e) => return Err(e.into()),
         };
@@ -120,24 +126,10 @@ pub fn plan_exact(scene: &Scene, opts: &PlanOptions, exact: &ExactOptions) -> Re
         let plan = Plan { solution, report, verification, size };
         match verdict {
             Verdict::Verified | Verdict::ProvenInfeasible => {
-                return Ok(finish(
-                    plan,
-                    verdict,
-                    round,
-                    worst,
-                    exact_bound,
-                    Progress { start, nodes, tightening: tightening.clone() },
-                ));
+                done!(plan, verdict, round, worst);
             }
             Verdict::Undecided => {
-                return Ok(finish(
-                    plan,
-                    Verdict::Undecided,
-                    round,
-                    worst,
-                    exact_bound,
-                    Progress { start, nodes, tightening: tightening.clone() },
-                ))
+                done!(plan, Verdict::Undecided, round, worst);
             }
             Verdict::Relaxed => {}
         }
@@ -155,26 +147,12 @@ pub fn plan_exact(scene: &Scene, opts: &PlanOptions, exact: &ExactOptions) -> Re
                     _ => None,
                 };
                 polished.solution.nodes = Some(nodes);
-                return Ok(finish(
-                    polished,
-                    Verdict::Verified,
-                    round,
-                    worst,
-                    exact_bound,
-                    Progress { start, nodes, tightening: tightening.clone() },
-                ));
+                done!(polished, Verdict::Verified, round, worst);
             }
         }
         let out_of_time = opts.solve.time_limit.is_some_and(|l| start.elapsed() >= l);
         if round >= exact.max_rounds || out_of_time || !plan.report.status.is_decided() {
-            return Ok(finish(
-                plan,
-                Verdict::Undecided,
-                round,
-                worst,
-                exact_bound,
-                Progress { start, nodes, tightening: tightening.clone() },
-            ));
+            done!(plan, Verdict::Undecided, round, worst);
         }
         if !tightened {
             // The plan uses the envelopes' slack: before refining, derive the factors' bounds
@@ -185,14 +163,7 @@ pub fn plan_exact(scene: &Scene, opts: &PlanOptions, exact: &ExactOptions) -> Re
             if let Some(why) = t.infeasible {
                 let prepared = Prepared { contact, form: None, presolve_infeasible: Some(why) };
                 let plan = crate::planner::solve_prepared(scene, &prepared, opts)?;
-                return Ok(finish(
-                    plan,
-                    Verdict::ProvenInfeasible,
-                    round + 1,
-                    None,
-                    exact_bound,
-                    Progress { start, nodes, tightening: tightening.clone() },
-                ));
+                done!(plan, Verdict::ProvenInfeasible, round + 1, None);
             }
             round += 1;
             continue;
@@ -223,14 +194,7 @@ pub fn plan_exact(scene: &Scene, opts: &PlanOptions, exact: &ExactOptions) -> Re
         refined += add_disc_cuts(scene, &mut contact, &values, "refine")?;
         if refined == 0 {
             // The plan fails for a reason refinement cannot address (e.g. solver accuracy).
-            return Ok(finish(
-                plan,
-                Verdict::Undecided,
-                round,
-                worst,
-                exact_bound,
-                Progress { start, nodes, tightening: tightening.clone() },
-            ));
+            done!(plan, Verdict::Undecided, round, worst);
         }
         round += 1;
     }
