@@ -5,7 +5,10 @@
 //! `s_f ∈ [0, 1]` (the point `a_f + s_f·e_f`, the paper's facet weights `ρ = (1 − s, s)`), and
 //! cone weights `α_f1, α_f2 ≥ 0` (CT3); region binaries `R_r` (CT7); the friction margin `β`;
 //! the torque surrogate `τ`. Per environment contact: its force and cone weights (CT6).
-//! The cone rays have normal part 1, so `α_f1 + α_f2` is the normal force, at most `|λ| ≤ √2·F`.
+//! The cone rays have normal part 1, so `α_f1 + α_f2` is the normal force. Each weight and their
+//! sum are bounded exactly by what `|λx|, |λy| ≤ F` allows in that facet's world cone at that
+//! step ([`crate::friction::FrictionCone::weight_bounds`]), and the margin by
+//! `β ≤ 2·max_f min(max α_f1, max α_f2)`; the isotropic `√2·F` bounds only the torque.
 
 use super::FormulationOptions;
 use crate::kinematics::{ContactMode, ContactSupport};
@@ -107,7 +110,7 @@ pub struct Handles {
     pub fingers: Vec<Vec<FingerVars>>,
     /// Environment contacts per step (same order as the kinematics' contact list).
     pub environment: Vec<Vec<EnvironmentVars>>,
-    /// Largest normal force of a finger, `√2·F`.
+    /// Largest normal force of a finger in any direction, `√2·F` (bounds the torque surrogate).
     pub alpha_max: f64,
 }
 
