@@ -89,14 +89,8 @@ pub fn plan_exact(scene: &Scene, opts: &PlanOptions, exact: &ExactOptions) -> Re
     }
     loop {
         let mut solve = opts.solve.clone();
-        if let Some(limit) = opts.solve.time_limit {
-            let left = limit.saturating_sub(start.elapsed());
-            if left.is_zero() {
-                solve.time_limit = Some(Duration::from_millis(1));
-            } else {
-                solve.time_limit = Some(left);
-            }
-        }
+        // Each round gets the time left (at least 1 ms, so a backend still reports a status).
+        solve.time_limit = deadline.map(|d| d.saturating_duration_since(Instant::now()).max(Duration::from_millis(1)));
         let lowered = match lower(&contact.model, &opts.lower) {
             Ok(l) => l,
             Err(LowerError::Infeasible { var, lb, ub, rows }) => {
@@ -150,7 +144,7 @@ pub fn plan_exact(scene: &Scene, opts: &PlanOptions, exact: &ExactOptions) -> Re
                 done!(polished, Verdict::Verified, round, worst);
             }
         }
-        let out_of_time = opts.solve.time_limit.is_some_and(|l| start.elapsed() >= l);
+        let out_of_time = deadline.is_some_and(|d| Instant::now() >= d);
         if round >= exact.max_rounds || out_of_time || !plan.report.status.is_decided() {
             done!(plan, Verdict::Undecided, round, worst);
         }

@@ -26,7 +26,6 @@ pub(crate) fn relaxation_ranges(
     h.set_option("primal_feasibility_tolerance", opts.feasibility_tol)?;
     // Presolve would rebuild the reduced LP after every bound change and lose the basis.
     h.set_option("presolve", "off")?;
-    let n = built.n;
     let mut costs = vec![0.0; h.num_cols()];
     ranges_by_sides(form, queries, deadline, |case, j, sign| {
         for &(k, v) in case {
@@ -51,7 +50,6 @@ pub(crate) fn relaxation_ranges(
         for &(k, _) in case {
             h.change_col_bounds(k, form.columns[k].lb, form.columns[k].ub)?;
         }
-        debug_assert!(j < n);
         Ok(value)
     })
 }
