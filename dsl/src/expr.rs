@@ -73,7 +73,7 @@ impl LinExpr {
 
     /// `self²` as a quadratic expression that remembers it is a square.
     pub fn square(self) -> QuadExpr {
-        QuadExpr { squares: vec![Square { weight: 1.0, expr: self }], ..QuadExpr::default() }
+        QuadExpr { squares: vec![Square { weight: 1.0, expr: self, on: None }], ..QuadExpr::default() }
     }
 
     /// Largest variable index used, if any.
@@ -113,6 +113,10 @@ pub struct Square {
     pub weight: f64,
     /// The linear expression being squared.
     pub expr: LinExpr,
+    /// An *on/off* square ([`QuadExpr::add_square_on`]): a binary whose value 0 forces `expr`
+    /// to 0. The square's value is unchanged; backends may relax it by its perspective
+    /// `weight·expr²/z`, which is exact at integer points and tighter in between.
+    pub on: Option<Var>,
 }
 
 /// A quadratic expression: `Σ wₖ·(aₖᵀx + bₖ)² + Σ cᵢⱼ·xᵢ·xⱼ + linear`.
@@ -157,7 +161,32 @@ impl QuadExpr {
 
     /// Adds `weight · expr²`.
     pub fn add_square(&mut self, weight: f64, expr: LinExpr) -> &mut Self {
-        self.squares.push(Square { weight, expr });
+        self.squares.push(Square { weight, expr, on: None });
+        self
+    }
+
+    /// Adds the on/off square `weight · expr²` of an expression that the model forces to zero
+    /// whenever the binary `on` is 0 (a force that exists only in contact, a flow only on an
+    /// open arc). Its value is the plain square's; a backend may relax it by its *perspective*
+    /// `weight·expr²/on` (tangent cuts `t ≥ 2a·expr − a²·on`), exact at integer points and
+    /// tighter where `on` is fractional. Lowering checks the claim: with `on` fixed at 0, bound
+    /// propagation over the model's rows must fix `expr` at 0, or it fails with
+    /// [`crate::LowerError::OnOffSquare`].
+    ///
+    /// ```
+    /// use mico_dsl::{lower, LinearConstraint, LowerOptions, Model, QuadExpr, VarSpec};
+    /// let mut m = Model::new("on_off");
+    /// let z = m.add_var(VarSpec::binary().named("z")).unwrap();
+    /// let f = m.add_var(VarSpec::continuous(0.0, 2.0).named("f")).unwrap();
+    /// m.add(LinearConstraint::leq(f - 2.0 * z, 0.0)).unwrap(); // f ≤ 2z: no force when z = 0
+    /// let mut cost = QuadExpr::new();
+    /// cost.add_square_on(1.0, f.into(), z);
+    /// m.minimize(cost).unwrap();
+    /// let form = lower(&m, &LowerOptions::default()).unwrap().form;
+    /// assert_eq!(form.objective.squares.terms[0].on, Some(z.index()));
+    /// ```
+    pub fn add_square_on(&mut self, weight: f64, expr: LinExpr, on: Var) -> &mut Self {
+        self.squares.push(Square { weight, expr, on: Some(on) });
         self
     }
 
@@ -476,7 +505,7 @@ where
     E: Into<LinExpr>,
 {
     QuadExpr {
-        squares: iter.into_iter().map(|e| Square { weight: 1.0, expr: e.into() }).collect(),
+        squares: iter.into_iter().map(|e| Square { weight: 1.0, expr: e.into(), on: None }).collect(),
         ..QuadExpr::default()
     }
 }

@@ -351,6 +351,9 @@ impl Model {
     fn check_quad_vars(&self, context: &str, q: &QuadExpr) -> Result<(), ModelError> {
         for s in &q.squares {
             self.check_lin_vars(context, &s.expr)?;
+            if let Some(on) = s.on {
+                self.check_binary(&format!("{context}: on/off square"), on)?;
+            }
             if s.weight.is_nan() {
                 return Err(ModelError::NotANumber { context: context.into(), what: "square weight".into() });
             }

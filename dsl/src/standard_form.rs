@@ -138,6 +138,9 @@ pub struct SquareTerm {
     pub coeffs: Vec<(usize, f64)>,
     /// Constant inside the square.
     pub offset: f64,
+    /// The binary column whose value 0 forces the inner value to 0 (an on/off square, see
+    /// [`crate::QuadExpr::add_square_on`]); lowering has checked the claim by propagation.
+    pub on: Option<usize>,
 }
 
 impl SquareTerm {

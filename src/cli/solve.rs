@@ -1,11 +1,12 @@
 //! `mico solve SCENE.toml [--backend highs|bnb] [--time-limit S] [--gap G] [--json OUT.json]
 //! [--svg OUT.svg] [--animation OUT.svg] [--write-mps OUT.mps] [--write-lp OUT.lp]
-//! [--symmetry on|off|lex] [--priorities on|off] [--disjunctions bigm|hull] [--print-bounds]`
+//! [--symmetry on|off|lex] [--priorities on|off] [--force-hull on|off] [--disjunctions bigm|hull]
+//! [--print-bounds]`
 
 use super::solver_args::SolverArgs;
 use super::CliResult;
 use mico::contact::exact::{plan_exact, ExactOptions};
-use mico::contact::formulation::{CostTerms, FormulationOptions, SymmetryOrder, TorqueForm};
+use mico::contact::formulation::{CostTerms, ForceCost, FormulationOptions, SymmetryOrder, TorqueForm};
 use mico::contact::planner::{prepare, solve_prepared, PlanOptions};
 use mico::contact::verdict::Verdict;
 use mico::contact::{render, Scene};
@@ -37,6 +38,16 @@ pub struct ModelArgs {
     /// `on` or `off`. Only the `bnb` backend uses them; HiGHS takes none.
     #[arg(long, default_value = "on", value_parser = parse_on_off, action = clap::ArgAction::Set)]
     pub priorities: bool,
+    /// Force hull: the force limit and the friction margin written per facet, scaled by the
+    /// facet's binary (`on`), or only on the finger's total force as in the paper (`off`). Exact
+    /// at integer points either way; `on` is the tighter relaxation.
+    #[arg(long, default_value = "on", value_parser = parse_on_off, action = clap::ArgAction::Set)]
+    pub force_hull: bool,
+    /// Force term of the cost: `total` (each finger's `‖λ‖²`, as in the paper) or `facet`
+    /// (`Σ_f ‖λ_f‖²`, on/off squares of the contact binaries; equal at integer points, and HiGHS
+    /// relaxes them by their perspective).
+    #[arg(long, default_value_t = ForceCost::default())]
+    pub force_cost: ForceCost,
 }
 
 /// `on` / `off`.
@@ -99,6 +110,8 @@ impl ModelArgs {
             pieces: self.pieces,
             cost: self.cost,
             branching_priorities: self.priorities,
+            force_hull: self.force_hull,
+            force_cost: self.force_cost,
             disjunctions: DisjunctionLowering::default(),
             ..FormulationOptions::default()
         }

@@ -9,8 +9,8 @@
 //!   group-wise first (the largest member of each exactly-one group to 1, the others to 0), then
 //!   column-wise; plain column-wise rounding when the group-wise one fails.
 //! - **Fractional diving** ([`Worker::dive`]): from the node's relaxation, repeatedly fix the
-//!   least fractional integer column to its nearest integer, together with every open integer
-//!   column already within `1e-3` of an integer, propagate and re-solve, until the relaxation is
+//!   least fractional integer column of the highest branching priority present to its nearest
+//!   integer, together with every open integer column already within `1e-3` of an integer, propagate and re-solve, until the relaxation is
 //!   integral (then complete it), infeasible, no better than the incumbent, or
 //!   [`MAX_DIVE_SOLVES`] steps have been taken. When the batch is infeasible the least fractional
 //!   column alone is tried, in its rounding direction and then in the other.
@@ -19,6 +19,7 @@
 //! and its value is the exact objective at the returned point.
 
 use super::evaluate::{BoxResult, Candidate, Shared, Worker};
+use super::problem::Problem;
 
 /// Largest number of relaxation steps in one dive.
 pub(crate) const MAX_DIVE_SOLVES: usize = 64;
@@ -132,25 +133,8 @@ impl Worker {
         let mut ub = ub.to_vec();
         let mut x = x.to_vec();
         for _ in 0..MAX_DIVE_SOLVES {
-            // least fractional open column, and the open columns already (nearly) integral
-            let mut pick: Option<(usize, f64)> = None;
-            let mut settled: Vec<usize> = Vec::new();
-            for &j in &p.int_cols {
-                if lb[j] >= ub[j] {
-                    continue;
-                }
-                let d = (x[j] - x[j].round()).abs();
-                if d <= NEARLY_INTEGRAL {
-                    settled.push(j);
-                }
-                if d <= sh.tol.int {
-                    continue;
-                }
-                if pick.is_none_or(|b| d < b.1) {
-                    pick = Some((j, d));
-                }
-            }
-            let Some((j, _)) = pick else {
+            let (pick, settled) = dive_pick(p, &lb, &ub, &x, sh.tol.int);
+            let Some(j) = pick else {
                 return self.complete_point(sh, &x, "diving");
             };
             let near = x[j].round().max(lb[j]).min(ub[j]);
@@ -200,5 +184,80 @@ impl Worker {
             x = y;
         }
         self.complete_point(sh, &x, "diving")
+    }
+}
+
+/// The next column a dive fixes, and the open columns already (nearly) integral: the least
+/// fractional open integer column among those of the highest branching priority that still has
+/// a fractional one. With the model's priorities (facets, then regions, then McCormick cells) a
+/// dive settles the decisions the others depend on first, and each later relaxation follows
+/// them. On the 2-finger block lift and block pivot this dive finds the optimal plan at the
+/// root; the dive that ignored priorities found no plan there (BENCHMARKS.md).
+fn dive_pick(p: &Problem, lb: &[f64], ub: &[f64], x: &[f64], int_tol: f64) -> (Option<usize>, Vec<usize>) {
+    let priority = |j: usize| p.priority.get(j).copied().unwrap_or(0);
+    let mut pick: Option<(usize, f64)> = None;
+    let mut settled: Vec<usize> = Vec::new();
+    for &j in &p.int_cols {
+        if lb[j] >= ub[j] {
+            continue;
+        }
+        let d = (x[j] - x[j].round()).abs();
+        if d <= NEARLY_INTEGRAL {
+            settled.push(j);
+        }
+        if d <= int_tol {
+            continue;
+        }
+        let better = |(b, bd): (usize, f64)| {
+            let (pj, pb) = (priority(j), priority(b));
+            pj > pb || (pj == pb && d < bd)
+        };
+        if pick.is_none_or(better) {
+            pick = Some((j, d));
+        }
+    }
+    (pick.map(|(j, _)| j), settled)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn binaries(n: usize, priority: Vec<i32>) -> Problem {
+        Problem {
+            n,
+            lb: vec![0.0; n],
+            ub: vec![1.0; n],
+            integer: vec![true; n],
+            int_cols: (0..n).collect(),
+            col_rows: vec![vec![]; n],
+            rows: vec![],
+            q: vec![0.0; n],
+            c0: 0.0,
+            hess: vec![],
+            groups: vec![],
+            col_groups: vec![vec![]; n],
+            priority,
+            q_scale: 1.0,
+        }
+    }
+
+    #[test]
+    fn the_dive_fixes_the_highest_priority_first_then_the_least_fractional() {
+        // column 0: nearly integral, low priority; 1: fractional 0.4, high; 2: fractional 0.1,
+        // high; 3: fractional 0.05, low; 4: fixed
+        let x = [0.9995, 0.4, 0.9, 0.05, 0.5];
+        let mut p = binaries(5, vec![0, 2, 2, 0, 5]);
+        let (lb, mut ub) = (p.lb.clone(), p.ub.clone());
+        ub[4] = 0.0;
+        let (pick, settled) = dive_pick(&p, &lb, &ub, &x, 1e-6);
+        assert_eq!(pick, Some(2));
+        assert_eq!(settled, vec![0]);
+        // without priorities: the least fractional of all (column 0 is 5e-4 from 1)
+        p.priority.clear();
+        assert_eq!(dive_pick(&p, &lb, &ub, &x, 1e-6).0, Some(0));
+        // nothing fractional: no pick
+        let integral = [1.0, 0.0, 1.0, 0.0, 0.0];
+        assert_eq!(dive_pick(&p, &lb, &ub, &integral, 1e-6).0, None);
     }
 }

@@ -163,6 +163,14 @@ pub(crate) fn build(form: &StandardForm, objective: ObjectiveSpec<'_>, relax: bo
                 let (cs, lb) = tangent_row(a);
                 let mut cut = Expression::from(t);
                 cut.add_mul(cs, s);
+                let lb = match e.on {
+                    // perspective cut t − 2a·s + a²·z ≥ 0
+                    Some(z) => {
+                        cut.add_mul(-lb, xs[z]);
+                        0.0
+                    }
+                    None => lb,
+                };
                 problem.add_constraint(constraint::geq(cut, lb));
             }
         }
@@ -194,9 +202,9 @@ pub(crate) fn build(form: &StandardForm, objective: ObjectiveSpec<'_>, relax: bo
     Ok(Built { highs, n, is_mip, costs, offset: constant, scale: 1.0 })
 }
 
-/// Adds a tangent cut at `a` for an epigraph to a built model.
+/// Adds a tangent cut at `a` (a perspective cut for an on/off square) to a built model.
 pub(crate) fn add_cut(highs: &mut Highs, e: &Epigraph, a: f64) -> Result<(), BackendError> {
-    let (cs, lb) = tangent_row(a);
-    highs.add_row(lb, f64::INFINITY, &[e.t_col, e.s_col], &[1.0, cs])?;
+    let (cols, vals, lb) = e.cut(a);
+    highs.add_row(lb, f64::INFINITY, &cols, &vals)?;
     Ok(())
 }

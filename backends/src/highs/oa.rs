@@ -1,8 +1,8 @@
 //! The outer-approximation loop for a quadratic cost on HiGHS.
 //!
 //! 1. Each square of the objective's decomposition gets an epigraph with tangent cuts spaced
-//!    geometrically around zero ([`super::tangent_cuts`]); an unbounded square is
-//!    [`BackendError::Unsupported`].
+//!    geometrically around zero ([`super::tangent_cuts`]), perspective cuts for an on/off square
+//!    whose switch is an integer column; an unbounded square is [`BackendError::Unsupported`].
 //! 2. Round: solve the linearised MILP (or LP) for the time and nodes left, with half the gap
 //!    tolerances (the other half is the cuts' budget), warm-started from the best point so far
 //!    (its `t` set to the true squares, which every cut allows, so HiGHS starts with an
@@ -40,8 +40,10 @@ use mico_dsl::StandardForm;
 
 /// Improving MILP solutions collected per round (cuts are added at all of them).
 const POOL_PER_ROUND: usize = 8;
-/// The tightest feasibility tolerance this backend gives HiGHS.
-pub(crate) const MIN_FEAS_TOL: f64 = 1e-10;
+/// The tightest feasibility tolerance this backend gives HiGHS. At 1e-10 HiGHS 1.16 called
+/// wrong MILP optima optimal (2 of 200 random on/off-square instances in `tests/perspective.rs`,
+/// e.g. −0.0444 against the true −0.1740); at 1e-9, none of 600.
+pub(crate) const MIN_FEAS_TOL: f64 = 1e-9;
 /// Fixed-integer QPs solved per round at most (distinct integer assignments, best first).
 const QP_PER_ROUND: usize = 4;
 
@@ -49,7 +51,7 @@ const QP_PER_ROUND: usize = 4;
 fn surrogate_value(form: &StandardForm, epis: &[Epigraph], x: &[f64]) -> f64 {
     let sq = &form.objective.squares;
     let lin: f64 = sq.linear.iter().zip(x).map(|(c, v)| c * v).sum();
-    sq.constant + lin + epis.iter().map(|e| e.weight * e.approximation(e.inner(x))).sum::<f64>()
+    sq.constant + lin + epis.iter().map(|e| e.weight * e.approximation(e.inner(x), e.switch(x))).sum::<f64>()
 }
 
 /// A full start for the linearised model: the point, each `s` at its inner value, each `t` at
@@ -90,6 +92,9 @@ pub(crate) fn solve(session: &mut Session<'_>) -> Result<SolveReport, BackendErr
             points: initial_points(lo, hi, settings.initial_cuts, settings.smallest_cut_scale),
             s_col: n + 2 * k,
             t_col: n + 2 * k + 1,
+            // Perspective cuts are valid inequalities of the integer points only: for a
+            // continuous switch (a relaxed model) they would cut off feasible points.
+            on: sq.on.filter(|&z| form.columns.get(z).is_some_and(|c| c.integer)),
         });
     }
     let initial_cuts: usize = epis.iter().map(|e| e.points.len()).sum();
@@ -328,7 +333,7 @@ pub(crate) fn solve(session: &mut Session<'_>) -> Result<SolveReport, BackendErr
         for p in &new_points {
             for e in epis.iter_mut() {
                 let s = e.inner(p).clamp(e.lo, e.hi);
-                let short = s * s - e.approximation(s);
+                let short = s * s - e.approximation(s, e.switch(p));
                 let noise = 2.0 * session.feas_tol * (1.0 + 2.0 * s.abs());
                 if e.weight * short > share.max(e.weight * noise) && !e.has_point(s) {
                     add_cut(&mut built.highs, e, s)?;

@@ -6,6 +6,12 @@
 //! `s − cᵀx = offset`, `s ∈ [lo, hi]` (the interval of `cᵀx + offset` over the column bounds),
 //! `t ∈ [0, max(lo², hi²)]`, and tangent cuts `t ≥ 2·a·s − a²` at points `a ∈ [lo, hi]`.
 //!
+//! For an **on/off square** (the model forces `cᵀx + offset = 0` when a binary `z` is 0, see
+//! [`SquareTerm::on`]) the cuts are those of the perspective `s²/z`: `t ≥ 2·a·s − a²·z`. At
+//! `z = 1` they are the tangents; at `z = 0`, where `s = 0`, they say `t ≥ 0`; in between they
+//! are tighter: two facets of one finger at `z = ½` each, pushing `±s` in opposite directions,
+//! cost `2·(s²/½)` instead of the `0` of their cancelled sum.
+//!
 //! Every tangent lies below the parabola, so the linearised objective under-estimates the true
 //! one everywhere: a MILP dual bound of the linearised model is a valid lower bound on the MIQP
 //! optimum, and the true cost of any point it returns is an upper bound.
@@ -41,6 +47,9 @@ pub(crate) struct Epigraph {
     pub s_col: usize,
     /// HiGHS column of `t`.
     pub t_col: usize,
+    /// The on/off binary's column, for a square the model declared on/off
+    /// ([`SquareTerm::on`]): its cuts are perspective cuts `t ≥ 2a·s − a²·z`.
+    pub on: Option<usize>,
 }
 
 impl Epigraph {
@@ -54,9 +63,26 @@ impl Epigraph {
         (self.lo * self.lo).max(self.hi * self.hi)
     }
 
-    /// The smallest `t` the cuts placed so far allow at `s` (the approximation's value).
-    pub(crate) fn approximation(&self, s: f64) -> f64 {
-        self.points.iter().map(|&a| 2.0 * a * s - a * a).fold(0.0, f64::max)
+    /// The on/off binary's value at a point of the standard form (1 for a plain square).
+    pub(crate) fn switch(&self, x: &[f64]) -> f64 {
+        self.on.map_or(1.0, |z| x.get(z).copied().unwrap_or(1.0))
+    }
+
+    /// The smallest `t` the cuts placed so far allow at `s`, with the on/off binary at `z`
+    /// (the approximation's value; `z = 1` for a plain square).
+    pub(crate) fn approximation(&self, s: f64, z: f64) -> f64 {
+        let z = if self.on.is_some() { z } else { 1.0 };
+        self.points.iter().map(|&a| 2.0 * a * s - a * a * z).fold(0.0, f64::max)
+    }
+
+    /// The cut at `a` as HiGHS columns and coefficients, with its lower bound: the tangent
+    /// `t − 2a·s ≥ −a²`, or for an on/off square its perspective `t − 2a·s + a²·z ≥ 0`.
+    pub(crate) fn cut(&self, a: f64) -> (Vec<usize>, Vec<f64>, f64) {
+        let (cs, lb) = tangent_row(a);
+        match self.on {
+            Some(z) => (vec![self.t_col, self.s_col, z], vec![1.0, cs, -lb], 0.0),
+            None => (vec![self.t_col, self.s_col], vec![1.0, cs], lb),
+        }
     }
 
     /// True when a tangent at `a` is already placed (up to a relative 1e-9).
@@ -211,13 +237,14 @@ mod tests {
             points: initial_points(-1.0, 1.0, 8, 1e-4),
             s_col: 1,
             t_col: 2,
+            on: None,
         };
         for k in -100..=100 {
             let s = k as f64 / 100.0;
-            assert!(e.approximation(s) <= s * s + 1e-15);
+            assert!(e.approximation(s, 0.3) <= s * s + 1e-15);
         }
         for &a in &e.points {
-            assert!((e.approximation(a) - a * a).abs() < 1e-15);
+            assert!((e.approximation(a, 1.0) - a * a).abs() < 1e-15);
         }
         let (cs, lb) = tangent_row(0.5);
         // t - 2·0.5·s >= -0.25 at s = t = ... the parabola point (0.5, 0.25) is on the cut
@@ -225,13 +252,47 @@ mod tests {
     }
 
     #[test]
+    fn perspective_cuts_underestimate_the_perspective_and_vanish_when_off() {
+        let e = Epigraph {
+            term: 0,
+            weight: 1.0,
+            coeffs: vec![(0, 1.0)],
+            offset: 0.0,
+            lo: -1.0,
+            hi: 1.0,
+            points: initial_points(-1.0, 1.0, 8, 1e-4),
+            s_col: 1,
+            t_col: 2,
+            on: Some(3),
+        };
+        for k in -100..=100 {
+            for z in [0.1, 0.5, 1.0] {
+                let s = k as f64 / 100.0 * z;
+                // below the perspective s²/z, and above the plain tangents' value where z < 1
+                assert!(e.approximation(s, z) <= s * s / z + 1e-15, "{s} {z}");
+            }
+        }
+        // at z = 1 the tangents; at z = 0 (s = 0) nothing
+        for &a in &e.points {
+            assert!((e.approximation(a, 1.0) - a * a).abs() < 1e-15);
+        }
+        assert_eq!(e.approximation(0.0, 0.0), 0.0);
+        // a facet at z = ½ pushing s = ½ costs s²/z = ½ (the cut at a = 1), its plain square ¼
+        assert!((e.approximation(0.5, 0.5) - 0.5).abs() < 1e-12);
+        let (cols, vals, lb) = e.cut(0.5);
+        assert_eq!(cols, vec![2, 1, 3]);
+        assert_eq!((vals, lb), (vec![1.0, -1.0, 0.25], 0.0));
+        assert_eq!(e.switch(&[0.0, 0.0, 0.0, 0.25]), 0.25);
+    }
+
+    #[test]
     fn unbounded_square_names_its_columns() {
         let cols = vec![col("x", 0.0, 1.0), col("y", f64::NEG_INFINITY, 3.0)];
-        let sq = SquareTerm { weight: 1.0, coeffs: vec![(0, 1.0), (1, -2.0)], offset: 0.5 };
+        let sq = SquareTerm { weight: 1.0, coeffs: vec![(0, 1.0), (1, -2.0)], offset: 0.5, on: None };
         let err = inner_interval(0, &sq, &cols).unwrap_err();
         let msg = err.to_string();
         assert!(msg.contains("x") && msg.contains("`y` in [-inf, 3]"), "{msg}");
-        let sq = SquareTerm { weight: 1.0, coeffs: vec![(0, 2.0)], offset: -1.0 };
+        let sq = SquareTerm { weight: 1.0, coeffs: vec![(0, 2.0)], offset: -1.0, on: None };
         assert_eq!(inner_interval(0, &sq, &cols).unwrap(), (-1.0, 1.0));
     }
 }

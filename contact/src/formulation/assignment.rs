@@ -11,6 +11,23 @@
 //! carries neither point nor force (CT4 follows), an assigned one keeps the scene's
 //! `finger_facet_margin` from the facet's ends (`margin·T_f ≤ s_f ≤ (1 − margin)·T_f`).
 //!
+//! **Force hull** ([`super::FormulationOptions::force_hull`], on by default). The force limit
+//! `|λx|, |λy| ≤ F` and the friction margin `β ≤ 2·min(α₁, α₂)` of the active facet are, as the
+//! paper writes them, rows on the finger's total force and total weights. A relaxation with
+//! fractional `T_f` then spreads the finger over opposite facets whose forces cancel: each facet
+//! carries weights up to its own limit while the sum stays inside the box, and the margin of the
+//! sum is far above what any single facet allows (on the 2-finger block pivot the root LP put
+//! `T = ⅓` on three facets and reached `−1184.7` against the optimum's `−1044.9`). With the hull
+//! on, both are written per facet, scaled by its binary:
+//!
+//! ```text
+//! −F·T_f ≤ (α_f1·γ_f1 + α_f2·γ_f2)_x,y ≤ F·T_f,     β_f ≤ 2·α_f1,  β_f ≤ 2·α_f2,     β = Σ_f β_f
+//! ```
+//!
+//! — the convex hull (perspective) of the facet's force set, exact at every integer point (one
+//! facet carries the whole force, the others none) and never weaker than the rows on the sums,
+//! which it implies. The root LP of the block pivot then gives `−1056.1`.
+//!
 //! The finger's point is a [`Disjunction`] over the facets, at most one active: arm f is
 //! `T_f = 1 ⇒ p = q + R(θ)(a_f + s_f·e_f)` with `s_f` local to the arm (it is 0 off the facet).
 //! Lowered per [`super::FormulationOptions::disjunctions`]:
@@ -27,8 +44,15 @@ use mico_dsl::{Disjunction, DisjunctionLowering, Indicator, LinExpr, LinearConst
 use mico_macros::constraint;
 
 /// Adds CT3–CT4 for every finger and step.
-pub fn add(m: &mut Model, scene: &Scene, h: &Handles, lowering: DisjunctionLowering) -> Result<(), ModelError> {
+pub fn add(
+    m: &mut Model,
+    scene: &Scene,
+    h: &Handles,
+    lowering: DisjunctionLowering,
+    force_hull: bool,
+) -> Result<(), ModelError> {
     let margin = scene.object().finger_facet_margin();
+    let f_max = scene.fingers().force_max;
     for (t, fingers) in h.fingers.iter().enumerate() {
         for (c, fv) in fingers.iter().enumerate() {
             let mut fx = LinExpr::new();
@@ -51,6 +75,9 @@ pub fn add(m: &mut Model, scene: &Scene, h: &Handles, lowering: DisjunctionLower
                 let rows = facet_point_rows(v, (fv.px, fv.py), &facet, &format!("ct3_p[{c}][{t}][{}]", v.facet));
                 point = point.arm_with_local(v.contact, rows, [v.s]);
                 let [g1, g2] = scene.finger_cone(t, v.facet).rays();
+                if force_hull {
+                    add_facet_force_hull(m, v, [g1, g2], f_max, &format!("[{c}][{t}][{}]", v.facet))?;
+                }
                 fx += g1.x * v.alpha1 + g2.x * v.alpha2;
                 fy += g1.y * v.alpha1 + g2.y * v.alpha2;
             }
@@ -60,13 +87,42 @@ pub fn add(m: &mut Model, scene: &Scene, h: &Handles, lowering: DisjunctionLower
                 m.add(point)?;
             }
             if let Some(beta) = fv.beta {
-                // Margin: λ − β·n stays in the cone iff both ray weights are at least β/2.
-                let a1: LinExpr = fv.facets.iter().map(|v| v.alpha1).sum();
-                let a2: LinExpr = fv.facets.iter().map(|v| v.alpha2).sum();
-                m.add(constraint!(2.0 * a1 >= beta, name = format!("margin1[{c}][{t}]")))?;
-                m.add(constraint!(2.0 * a2 >= beta, name = format!("margin2[{c}][{t}]")))?;
+                if force_hull {
+                    // The facets' shares (bounded in `add_facet_force_hull`).
+                    let shares: LinExpr = fv.facets.iter().filter_map(|v| v.beta).sum();
+                    m.add(constraint!(beta == shares, name = format!("margin[{c}][{t}]")))?;
+                } else {
+                    // Margin: λ − β·n stays in the cone iff both ray weights are at least β/2.
+                    let a1: LinExpr = fv.facets.iter().map(|v| v.alpha1).sum();
+                    let a2: LinExpr = fv.facets.iter().map(|v| v.alpha2).sum();
+                    m.add(constraint!(2.0 * a1 >= beta, name = format!("margin1[{c}][{t}]")))?;
+                    m.add(constraint!(2.0 * a2 >= beta, name = format!("margin2[{c}][{t}]")))?;
+                }
             }
         }
+    }
+    Ok(())
+}
+
+/// The force hull of one facet (see the module documentation): the facet's own force
+/// `α₁γ₁ + α₂γ₂` (world rays) within `F·T_f` per component, and its margin share `β_f` (when
+/// present) at most twice each ray weight. Rows named `force_x{tag}`, `force_y{tag}` and
+/// `margin1{tag}`, `margin2{tag}`.
+fn add_facet_force_hull(
+    m: &mut Model,
+    v: &FacetVars,
+    [g1, g2]: [crate::Vec2; 2],
+    f_max: f64,
+    tag: &str,
+) -> Result<(), ModelError> {
+    for (axis, (a, b)) in [("x", (g1.x, g2.x)), ("y", (g1.y, g2.y))] {
+        let force: LinExpr = a * v.alpha1 + b * v.alpha2;
+        m.add(constraint!(force.clone() <= f_max * v.contact, name = format!("force_{axis}u{tag}")))?;
+        m.add(constraint!(force >= -f_max * v.contact, name = format!("force_{axis}l{tag}")))?;
+    }
+    if let Some(share) = v.beta {
+        m.add(constraint!(2.0 * v.alpha1 >= share, name = format!("margin1{tag}")))?;
+        m.add(constraint!(2.0 * v.alpha2 >= share, name = format!("margin2{tag}")))?;
     }
     Ok(())
 }

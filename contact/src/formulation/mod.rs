@@ -45,6 +45,41 @@ pub enum TorqueForm {
     Body,
 }
 
+/// How the force term `Σ‖λ‖²` of the cost is written.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ForceCost {
+    /// The paper's `‖λ_c(t)‖²` of each finger's total force.
+    Total,
+    /// `Σ_f ‖λ_f‖²` over the facet forces `λ_f = α_f1·γ_f1 + α_f2·γ_f2`, each an on/off square
+    /// of its contact binary `T_f` ([`mico_dsl::QuadExpr::add_square_on`]). The same value at
+    /// every integer point (one facet carries the whole force); a backend that relaxes on/off
+    /// squares by their perspective (HiGHS's tangent cuts) no longer lets a fractional finger
+    /// cancel forces on opposite facets for free.
+    #[default]
+    Facet,
+}
+
+impl std::fmt::Display for ForceCost {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            ForceCost::Total => "total",
+            ForceCost::Facet => "facet",
+        })
+    }
+}
+
+impl std::str::FromStr for ForceCost {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "total" => Ok(ForceCost::Total),
+            "facet" => Ok(ForceCost::Facet),
+            other => Err(format!("`{other}`: expected `total` or `facet`")),
+        }
+    }
+}
+
 /// Which terms of the cost J are included.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct CostTerms {
@@ -99,6 +134,12 @@ pub struct FormulationOptions {
     /// How the facet (CT3) and region (CT7) disjunctions are lowered: big-M indicators (the
     /// paper's form) or the convex hull.
     pub disjunctions: DisjunctionLowering,
+    /// Write the force limit and the friction margin per facet, scaled by the facet's binary
+    /// (the hull of the facet's force set, [`assignment`]), instead of only on the finger's total
+    /// force and weights as the paper does. Exact at integer points, a tighter relaxation.
+    pub force_hull: bool,
+    /// How the force term of the cost is written ([`ForceCost`]).
+    pub force_cost: ForceCost,
 }
 
 impl Default for FormulationOptions {
@@ -115,6 +156,11 @@ impl Default for FormulationOptions {
             symmetry_order: SymmetryOrder::default(),
             branching_priorities: true,
             disjunctions: DisjunctionLowering::BigM,
+            // Measured (BENCHMARKS.md): with the hull, HiGHS solves the 2-finger T = 5 scenes
+            // 2.2–5.6× faster and the T = 10 transverse wall scene within the limit; with the
+            // force cost per facet (perspective cuts on HiGHS) the slow scenes gain again.
+            force_hull: true,
+            force_cost: ForceCost::default(),
         }
     }
 }
@@ -156,13 +202,13 @@ pub fn formulate(scene: &Scene, options: &FormulationOptions) -> Result<ContactM
     }
     let mut model = Model::new(scene.name());
     let mut h = variables::create(&mut model, scene, options)?;
-    assignment::add(&mut model, scene, &h, options.disjunctions)?;
+    assignment::add(&mut model, scene, &h, options.disjunctions, options.force_hull)?;
     sticking::add(&mut model, scene, &h)?;
     environment::add(&mut model, scene, &h)?;
     regions::add(&mut model, scene, &h, options.disjunctions)?;
     torque::add(&mut model, scene, &mut h, options.torque, options.mccormick_form, pieces)?;
     dynamics::add(&mut model, scene, &h)?;
-    cost::set(&mut model, scene, &h, options.cost)?;
+    cost::set(&mut model, scene, &h, options.cost, options.force_cost)?;
     if options.symmetry_breaking {
         symmetry::add(&mut model, &h, options.symmetry_order)?;
     }

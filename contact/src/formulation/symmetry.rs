@@ -67,6 +67,8 @@ fn same_finger(m: &Model, x: &FingerVars, y: &FingerVars) -> bool {
                 && [(f.contact, g.contact), (f.s, g.s), (f.alpha1, g.alpha1), (f.alpha2, g.alpha2)]
                     .iter()
                     .all(|&(u, v)| bounds(u) == bounds(v))
+                && f.beta.is_some() == g.beta.is_some()
+                && f.beta.zip(g.beta).is_none_or(|(u, v)| bounds(u) == bounds(v))
         })
 }
 

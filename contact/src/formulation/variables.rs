@@ -8,7 +8,9 @@
 //! The cone rays have normal part 1, so `α_f1 + α_f2` is the normal force. Each weight and their
 //! sum are bounded exactly by what `|λx|, |λy| ≤ F` allows in that facet's world cone at that
 //! step ([`crate::friction::FrictionCone::weight_bounds`]), and the margin by
-//! `β ≤ 2·max_f min(max α_f1, max α_f2)`; the isotropic `√2·F` bounds only the torque.
+//! `β ≤ 2·max_f min(max α_f1, max α_f2)`; the isotropic `√2·F` bounds only the torque. With the
+//! force hull on ([`FormulationOptions::force_hull`]) each facet also gets its share `β_f` of the
+//! margin, bounded by `2·min(max α_f1, max α_f2)`.
 
 use super::FormulationOptions;
 use crate::kinematics::{ContactMode, ContactSupport};
@@ -31,6 +33,10 @@ pub struct FacetVars {
     /// Largest `α₁ + α₂` (the force's normal part) that the finger's force limit allows on
     /// this facet at this step ([`crate::friction::FrictionCone::weight_bounds`]).
     pub alpha_sum_max: f64,
+    /// This facet's share `β_f` of the friction margin, with the force hull on
+    /// ([`super::FormulationOptions::force_hull`]) and the margin term in the cost: the finger's
+    /// `β` is `Σ_f β_f`, and each `β_f` is at most twice either ray weight of its facet.
+    pub beta: Option<Var>,
 }
 
 /// The torque surrogate's variables, by form.
@@ -147,6 +153,11 @@ pub fn create(m: &mut Model, scene: &Scene, opts: &FormulationOptions) -> Result
                 // The cone's weights are bounded by the force components' limit, exactly.
                 let wb = scene.finger_cone(t, f).weight_bounds(f_max);
                 beta_max = beta_max.max(2.0 * wb.alpha1.min(wb.alpha2));
+                let beta = if opts.cost.margin && opts.force_hull {
+                    Some(var(m, ftag("beta"), 0.0, 2.0 * wb.alpha1.min(wb.alpha2))?)
+                } else {
+                    None
+                };
                 facets.push(FacetVars {
                     facet: f,
                     contact: binary(m, ftag("T"))?,
@@ -154,6 +165,7 @@ pub fn create(m: &mut Model, scene: &Scene, opts: &FormulationOptions) -> Result
                     alpha1: var(m, ftag("a1"), 0.0, wb.alpha1)?,
                     alpha2: var(m, ftag("a2"), 0.0, wb.alpha2)?,
                     alpha_sum_max: wb.sum,
+                    beta,
                 });
             }
             let regions =

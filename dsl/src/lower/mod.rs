@@ -9,7 +9,9 @@
 //!    (hull), over the propagated bounds (their exactly-one rows are emitted in step 1);
 //! 5. [`big_m`]: every indicator (the model's, the McCormick and disjunction passes') → rows
 //!    with M derived from the propagated bounds;
-//! 6. [`objective`]: the objective in minimisation form with its Hessian and squares.
+//! 6. [`objective`]: the objective in minimisation form with its Hessian and squares;
+//! 7. [`on_off`]: the claim of every on/off square (its expression vanishes with its binary)
+//!    checked by propagation with the binary at 0.
 //!
 //! Every generated row and column records its source (see [`crate::standard_form::Origin`]).
 
@@ -18,6 +20,7 @@ pub mod disjunction;
 pub mod groups;
 pub mod mccormick;
 pub mod objective;
+pub mod on_off;
 pub mod propagate;
 pub mod report;
 
@@ -102,6 +105,20 @@ pub enum LowerError {
         ub: f64,
         /// "upper" or "lower".
         side: &'static str,
+    },
+    /// An on/off square's expression is not proved zero when its binary is 0.
+    #[error("on/off square {square} of the objective: with `{on}` = 0, bound propagation leaves its expression in [{lo}, {hi}], not at 0 (widest term: {widest}); add the rows that force it to 0 with `{on}`, or use a plain square")]
+    OnOffSquare {
+        /// Index of the square in the objective's decomposition.
+        square: usize,
+        /// The binary's name.
+        on: String,
+        /// The expression's lower end with the binary at 0.
+        lo: f64,
+        /// The expression's upper end with the binary at 0.
+        hi: f64,
+        /// The column whose term spans the widest range then, with its bounds.
+        widest: String,
     },
     /// A bilinear factor is unbounded or its partition is invalid.
     #[error("bilinear `{bilinear}`: {detail}")]
@@ -289,6 +306,7 @@ pub fn lower(model: &Model, opts: &LowerOptions) -> Result<Lowered, LowerError> 
 
     form.priorities = priorities(model, &form.columns);
     form.objective = objective::lower_objective(model.objective().sense, &model.objective().expr, form.columns.len());
+    on_off::check(&form, &opts.propagation)?;
     Ok(Lowered { form, big_m: records, propagation })
 }
 

@@ -67,6 +67,7 @@ pub fn lower_objective(sense: Sense, expr: &QuadExpr, ncols: usize) -> QuadObjec
                     weight: s.weight,
                     coeffs: e.terms.iter().map(|&(v, a)| (v.index(), a)).collect(),
                     offset: e.constant,
+                    on: s.on.map(|v| v.index()),
                 })
             })
             .collect();
@@ -78,6 +79,7 @@ pub fn lower_objective(sense: Sense, expr: &QuadExpr, ncols: usize) -> QuadObjec
                 weight: w,
                 coeffs: c.into_iter().map(|(v, a)| (v.index(), a)).collect(),
                 offset: 0.0,
+                on: None,
             })
             .collect();
         SquareDecomposition { constant: poly_constant, linear: poly_linear.clone(), terms, from_model: false }
