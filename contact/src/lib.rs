@@ -13,7 +13,9 @@
 //!   `contact/schema/solution.schema.json`);
 //! - [`verify`](mod@verify): an independent check of a plan against exact physics;
 //! - [`render`]: SVG storyboards and animations of a plan;
-//! - [`geometry`], [`friction`]: the planar geometry and friction they share.
+//! - [`geometry`], [`friction`]: the planar geometry and friction they share;
+//! - [`reach`]: where a finger can be at each step, and which part of each facet it can touch,
+//!   from the workspace and the free-space regions.
 //!
 //! The formulation CT1–CT9 (module `formulation`) is written separately on top of these.
 
@@ -25,6 +27,7 @@ pub mod friction;
 pub mod geometry;
 pub mod kinematics;
 pub mod planner;
+pub mod reach;
 pub mod render;
 pub mod scene;
 pub mod solution;

@@ -48,6 +48,11 @@ pub struct ModelArgs {
     /// relaxes them by their perspective).
     #[arg(long, default_value_t = ForceCost::default())]
     pub force_cost: ForceCost,
+    /// Reach bounds: finger positions within the free space at each step, contact parameters
+    /// within the reachable part of each facet, unreachable facets off (`on`), or the workspace
+    /// box and the whole facet (`off`).
+    #[arg(long, default_value = "on", value_parser = parse_on_off, action = clap::ArgAction::Set)]
+    pub reach: bool,
 }
 
 /// `on` / `off`.
@@ -112,6 +117,7 @@ impl ModelArgs {
             branching_priorities: self.priorities,
             force_hull: self.force_hull,
             force_cost: self.force_cost,
+            reach_bounds: self.reach,
             disjunctions: DisjunctionLowering::default(),
             ..FormulationOptions::default()
         }

@@ -140,6 +140,10 @@ pub struct FormulationOptions {
     pub force_hull: bool,
     /// How the force term of the cost is written ([`ForceCost`]).
     pub force_cost: ForceCost,
+    /// Bound finger positions by the free space at each step and restrict each facet's contact
+    /// parameters to the part a finger can reach there and, sticking, one step later
+    /// ([`crate::reach`]); a facet it cannot reach has its binary fixed at 0.
+    pub reach_bounds: bool,
 }
 
 impl Default for FormulationOptions {
@@ -161,6 +165,7 @@ impl Default for FormulationOptions {
             // force cost per facet (perspective cuts on HiGHS) the slow scenes gain again.
             force_hull: true,
             force_cost: ForceCost::default(),
+            reach_bounds: true,
         }
     }
 }
@@ -201,8 +206,9 @@ pub fn formulate(scene: &Scene, options: &FormulationOptions) -> Result<ContactM
         return Err(FormulationError::InvalidOption { option: "pieces", value: "0".into(), expected: "at least 1" });
     }
     let mut model = Model::new(scene.name());
-    let mut h = variables::create(&mut model, scene, options)?;
-    assignment::add(&mut model, scene, &h, options.disjunctions, options.force_hull)?;
+    let reach = options.reach_bounds.then(|| crate::reach::reach(scene));
+    let mut h = variables::create(&mut model, scene, options, reach.as_ref())?;
+    assignment::add(&mut model, scene, &h, options.disjunctions, options.force_hull, reach.as_ref())?;
     sticking::add(&mut model, scene, &h)?;
     environment::add(&mut model, scene, &h)?;
     regions::add(&mut model, scene, &h, options.disjunctions)?;

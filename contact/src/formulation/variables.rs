@@ -1,6 +1,8 @@
 //! The decision variables of MIQP1 (the paper's Table I), with bounds derived from the scene.
 //!
-//! Per step `t` and finger `c`: position `p` (workspace box), force `λ` (`|λx|, |λy| ≤ F`), and
+//! Per step `t` and finger `c`: position `p` (the workspace box, or with
+//! [`FormulationOptions::reach_bounds`] the bounding box of the free space in it at that step),
+//! force `λ` (`|λx|, |λy| ≤ F`), and
 //! per facet `f` the finger may touch a contact binary `T_f` (CT3), a contact parameter
 //! `s_f ∈ [0, 1]` (the point `a_f + s_f·e_f`, the paper's facet weights `ρ = (1 − s, s)`), and
 //! cone weights `α_f1, α_f2 ≥ 0` (CT3); region binaries `R_r` (CT7); the friction margin `β`;
@@ -14,6 +16,7 @@
 
 use super::FormulationOptions;
 use crate::kinematics::{ContactMode, ContactSupport};
+use crate::reach::Reach;
 use crate::scene::Scene;
 use mico_dsl::{BilinearId, Model, ModelError, Var, VarSpec};
 
@@ -129,7 +132,12 @@ fn binary(m: &mut Model, name: String) -> Result<Var, ModelError> {
 }
 
 /// Creates every variable with its bounds.
-pub fn create(m: &mut Model, scene: &Scene, opts: &FormulationOptions) -> Result<Handles, ModelError> {
+pub fn create(
+    m: &mut Model,
+    scene: &Scene,
+    opts: &FormulationOptions,
+    reach: Option<&Reach>,
+) -> Result<Handles, ModelError> {
     let fingers = scene.fingers();
     let ws = fingers.workspace;
     let f_max = fingers.force_max;
@@ -141,14 +149,16 @@ pub fn create(m: &mut Model, scene: &Scene, opts: &FormulationOptions) -> Result
         let mut row = Vec::with_capacity(fingers.count);
         for c in 0..fingers.count {
             let tag = |n: &str| format!("{n}[{c}][{t}]");
-            let px = var(m, tag("px"), ws.min.x, ws.max.x)?;
-            let py = var(m, tag("py"), ws.min.y, ws.max.y)?;
+            // the free space's bounding box at this step, within the workspace
+            let b = reach.and_then(|r| r.position[t]).unwrap_or(ws);
+            let px = var(m, tag("px"), b.min.x, b.max.x)?;
+            let py = var(m, tag("py"), b.min.y, b.max.y)?;
             let fx = var(m, tag("fx"), -f_max, f_max)?;
             let fy = var(m, tag("fy"), -f_max, f_max)?;
             let mut facets = Vec::new();
             // β ≤ 2·min(α₁, α₂) on the one active facet.
             let mut beta_max = 0.0f64;
-            for &f in scene.object().finger_facets() {
+            for (k, &f) in scene.object().finger_facets().iter().enumerate() {
                 let ftag = |n: &str| format!("{n}[{c}][{t}][{f}]");
                 // The cone's weights are bounded by the force components' limit, exactly.
                 let wb = scene.finger_cone(t, f).weight_bounds(f_max);
@@ -158,9 +168,14 @@ pub fn create(m: &mut Model, scene: &Scene, opts: &FormulationOptions) -> Result
                 } else {
                     None
                 };
+                let contact = binary(m, ftag("T"))?;
+                if reach.is_some_and(|r| r.contact[t][k].is_none()) {
+                    // no point of the facet is reachable here (and, sticking, one step later)
+                    m.set_bounds(contact, 0.0, 0.0)?;
+                }
                 facets.push(FacetVars {
                     facet: f,
-                    contact: binary(m, ftag("T"))?,
+                    contact,
                     s: var(m, ftag("s"), 0.0, 1.0)?,
                     alpha1: var(m, ftag("a1"), 0.0, wb.alpha1)?,
                     alpha2: var(m, ftag("a2"), 0.0, wb.alpha2)?,
