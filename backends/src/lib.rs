@@ -81,6 +81,16 @@ impl BackendKind {
         }
     }
 
+    /// True when the backend relaxes on/off squares ([`mico_dsl::QuadExpr::add_square_on`]) by
+    /// their perspective (HiGHS's perspective tangent cuts); `bnb`'s QP relaxations keep the
+    /// plain square.
+    pub fn uses_perspective(self) -> bool {
+        match self {
+            BackendKind::Highs => true,
+            BackendKind::Bnb => false,
+        }
+    }
+
     /// The cargo feature that compiles it.
     pub fn feature(self) -> &'static str {
         match self {

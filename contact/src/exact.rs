@@ -22,7 +22,9 @@ use crate::scene::Scene;
 use crate::tighten::tighten_factors;
 use crate::verdict::Verdict;
 use crate::verify::verify;
+use mico_backends::BackendKind;
 use mico_dsl::{lower, BilinearId, LinearConstraint, LowerError, Partition};
+use std::collections::BTreeMap;
 use std::time::{Duration, Instant};
 
 /// Options of exact mode.
@@ -67,7 +69,7 @@ pub struct ExactPlan {
 /// Plans a scene in exact mode.
 pub fn plan_exact(scene: &Scene, opts: &PlanOptions, exact: &ExactOptions) -> Result<ExactPlan, PlanError> {
     let start = Instant::now();
-    let mut contact = formulate(scene, &opts.formulation)?;
+    let mut contact = formulate(scene, &opts.formulation.for_backend(opts.backend))?;
     let mut exact_bound: Option<f64> = None;
     let mut nodes = 0;
     let mut round = 0u32;
@@ -185,7 +187,7 @@ pub fn plan_exact(scene: &Scene, opts: &PlanOptions, exact: &ExactOptions) -> Re
                 refined += 1;
             }
         }
-        refined += add_disc_cuts(scene, &mut contact, &values, "refine")?;
+        refined += add_disc_cuts(scene, &mut contact, &values, "refine", None)?;
         if refined == 0 {
             // The plan fails for a reason refinement cannot address (e.g. solver accuracy).
             done!(plan, Verdict::Undecided, round, worst);
@@ -227,6 +229,12 @@ fn polish(
     // table-friction polygon, tightened by tangent cuts of the exact disc (Kelley) until the
     // plan verifies or the cuts stop helping.
     let mut solve = solve.clone();
+    // The polishing problem is a convex QP, degenerate once the disc cuts pile up: HiGHS's
+    // active-set QP solver stalled on it (the 2-finger in-place rotation, 16.5 s on a QP of
+    // 1524 rows), Clarabel's interior point does not, so `bnb` solves it whenever compiled.
+    let polisher = if BackendKind::Bnb.is_compiled() { BackendKind::Bnb } else { opts.backend };
+    // Per resting table vertex, the sides of its polygon so far (doubled at each violation).
+    let mut sides = BTreeMap::new();
     for _ in 0..POLISH_DISC_ROUNDS {
         // Every QP gets only the time left, so polishing ends within the limit.
         if let Some(d) = deadline {
@@ -236,21 +244,31 @@ fn polish(
             }
             solve.time_limit = Some(left);
         }
-        let form = match lower(&fixed.model, &opts.lower) {
+        let mut form = match lower(&fixed.model, &opts.lower) {
             Ok(l) => l.form,
             Err(LowerError::Infeasible { .. }) => return Ok(None),
             Err(e) => return Err(e.into()),
         };
-        let mut report = opts.backend.instance()?.solve(&form, &solve)?;
+        // Every integer column is fixed (the model's by the plan, the cells' by their single
+        // piece): solve the continuous QP it is, not a MIP with a linearised cost (HiGHS's outer
+        // approximation stalled on it once the disc cuts made it large).
+        if form.columns.iter().all(|c| !c.integer || c.lb == c.ub) {
+            form.columns.iter_mut().for_each(|c| c.integer = false);
+        }
+        let mut report = polisher.instance()?.solve(&form, &solve)?;
         let Some(x) = report.values.clone() else { return Ok(None) };
         report.attach_check(&fixed.model, &form)?;
-        let solution = to_solution(scene, &fixed, &report, Some(&form));
+        if polisher != opts.backend {
+            report.notes.push(format!("polishing QP solved by `{polisher}` (an interior point method)"));
+        }
+        let mut solution = to_solution(scene, &fixed, &report, Some(&form));
+        solution.backend = opts.backend.name().to_string();
         let verification = verify(scene, &solution, &opts.tolerances)?;
         if verification.passed() {
             let size = (form.num_cols(), form.num_integer(), form.num_rows());
             return Ok(Some(Plan { solution, report, verification: Some(verification), size }));
         }
-        if add_disc_cuts(scene, &mut fixed, &x, "polish")? == 0 {
+        if add_disc_cuts(scene, &mut fixed, &x, "polish", Some(&mut sides))? == 0 {
             return Ok(None);
         }
     }
@@ -263,13 +281,25 @@ const POLISH_DISC_ROUNDS: usize = 200;
 /// Adds, for every resting table contact whose force lies outside the exact disc, the disc's
 /// tangent in the force's direction (which cuts the force off and keeps every force of the
 /// disc). Returns how many cuts were added.
+/// Largest polygon a polishing round doubles a vertex's table polygon to: 1024 sides are within
+/// 5e-6 of the disc, relatively (the verifier's 1e-6 N on a radius of about 7e-3 N needs 256).
+const POLISH_MAX_SIDES: usize = 1024;
+
+/// Kelley cuts of the exact table disc at every resting vertex whose force leaves it: the
+/// tangent at the force's direction. With `sides` (polishing), the vertex's polygon is also
+/// doubled (tangents halfway between its current ones): at rest the vertices' table forces are
+/// underdetermined, so a QP solver moves the force to a vertex whose polygon is still coarse, and
+/// one tangent per round converged too slowly (the 2-finger in-place rotation on HiGHS, still
+/// 6e-4 N outside after 59 rounds).
 fn add_disc_cuts(
     scene: &Scene,
     contact: &mut crate::formulation::ContactModel,
     values: &[f64],
     tag: &str,
+    mut sides: Option<&mut BTreeMap<(usize, usize), usize>>,
 ) -> Result<usize, PlanError> {
     let Some(radius) = scene.table_force_per_vertex() else { return Ok(0) };
+    let base = scene.model().table_polygon_sides;
     let mut added = 0;
     for (t, contacts) in contact.handles.environment.iter().enumerate() {
         for (k, ev) in contacts.iter().enumerate() {
@@ -287,6 +317,21 @@ fn add_disc_cuts(
                     LinearConstraint::leq(nx * ev.fx + ny * ev.fy, radius).named(format!("disc_{tag}[{t}][{k}]#{n}")),
                 )?;
                 added += 1;
+                if let Some(sides) = sides.as_deref_mut() {
+                    let now = sides.entry((t, k)).or_insert(base);
+                    if *now < POLISH_MAX_SIDES {
+                        for j in 0..*now {
+                            let a = std::f64::consts::PI * (2 * j + 1) as f64 / *now as f64;
+                            let (cx, cy) = (a.cos(), a.sin());
+                            contact.model.add(
+                                LinearConstraint::leq(cx * ev.fx + cy * ev.fy, radius)
+                                    .named(format!("disc_{tag}[{t}][{k}]@{}#{j}", 2 * *now)),
+                            )?;
+                        }
+                        added += *now;
+                        *now *= 2;
+                    }
+                }
             }
         }
     }

@@ -173,6 +173,6 @@ pub fn to_solution(
 
 /// Formulates, lowers, solves and verifies a scene.
 pub fn plan(scene: &Scene, opts: &PlanOptions) -> Result<Plan, PlanError> {
-    let prepared = prepare(scene, &opts.formulation, &opts.lower)?;
+    let prepared = prepare(scene, &opts.formulation.for_backend(opts.backend), &opts.lower)?;
     solve_prepared(scene, &prepared, opts)
 }

@@ -49,8 +49,8 @@ fn relative_tol(v: f64) -> f64 {
 
 #[test]
 fn every_form_gives_the_same_verdict_and_optimum() {
-    // the defaults (hull, cost per facet), the paper's rows with the paper's cost, and the hull
-    // with the paper's cost
+    // the hull with the cost per facet, the paper's rows with the paper's cost, and the hull with
+    // the paper's cost
     let forms = [(true, ForceCost::Facet), (false, ForceCost::Total), (true, ForceCost::Total)];
     let mut compared = 0;
     for &backend in &BackendKind::compiled() {
@@ -74,7 +74,10 @@ fn every_form_gives_the_same_verdict_and_optimum() {
                 assert_eq!(a.status, b.status, "{name} on {backend}");
                 if a.status == Status::Optimal {
                     let (x, y) = (a.objective.unwrap(), b.objective.unwrap());
-                    assert!((x - y).abs() <= relative_tol(x), "{name} on {backend}: default optimum {x} vs {y}");
+                    assert!(
+                        (x - y).abs() <= relative_tol(x),
+                        "{name} on {backend}: hull and cost per facet {x} vs {y}"
+                    );
                 }
                 compared += 1;
             }
@@ -134,27 +137,46 @@ fn the_hull_relaxation_is_never_weaker_and_tighter_with_two_fingers() {
     }
 }
 
-/// With every binary fixed at the optimal plan's values, the defaults and the paper's form are
-/// the same convex problem: one facet carries the whole force, so the per-facet rows and squares
+/// With every binary fixed at the optimal plan's values, the hull with the cost per facet and the
+/// paper's form are the same convex problem: one facet carries the whole force, so the per-facet rows and squares
 /// say what the rows and squares on the total say.
 #[cfg(feature = "clarabel")]
 #[test]
 fn fixed_binaries_give_the_same_value_in_both_forms() {
-    let default = FormulationOptions::default();
+    let hull = options(true, ForceCost::Facet);
     for name in ["block_lift_2f", "block_slide_1f"] {
-        let p = solve(name, BackendKind::Bnb, &default);
+        let p = solve(name, BackendKind::Bnb, &hull);
         assert_eq!(p.solution.status, Status::Optimal, "{name}");
-        let form = lowered(name, &default);
+        let form = lowered(name, &hull);
         let x = p.report.columns.as_ref().unwrap_or_else(|| panic!("{name}: no point"));
         let fix: Vec<(String, f64)> =
             form.columns.iter().zip(x).filter(|(c, _)| c.integer).map(|(c, &v)| (c.name.clone(), v.round())).collect();
         assert!(!fix.is_empty());
         let on = relaxation_value(form, Some(&fix));
         let off = relaxation_value(lowered(name, &options(false, ForceCost::Total)), Some(&fix));
-        eprintln!("{name}: fixed-binary value with the defaults {on}, with the paper's rows and cost {off}");
+        eprintln!(
+            "{name}: fixed-binary value with the hull and cost per facet {on}, with the paper's rows and cost {off}"
+        );
         assert!(on.is_finite(), "{name}: the optimum's assignment is infeasible");
         assert!((on - off).abs() <= 1e-5 * on.abs().max(1.0), "{name}: {on} vs {off}");
         let best = p.solution.objective.unwrap();
         assert!((on - best).abs() <= 1e-5 * best.abs().max(1.0), "{name}: fixed {on} vs optimum {best}");
     }
+}
+
+/// `auto` is the per-facet cost where the backend uses its perspective (HiGHS) and the paper's
+/// cost elsewhere; `formulate` alone reads it as the paper's.
+#[test]
+fn auto_force_cost_follows_the_backend() {
+    assert_eq!(ForceCost::Auto.for_backend(BackendKind::Highs), ForceCost::Facet);
+    assert_eq!(ForceCost::Auto.for_backend(BackendKind::Bnb), ForceCost::Total);
+    assert_eq!(ForceCost::Total.for_backend(BackendKind::Highs), ForceCost::Total);
+    assert_eq!("facet".parse::<ForceCost>(), Ok(ForceCost::Facet));
+    assert!("perspective".parse::<ForceCost>().unwrap_err().contains("expected `auto`, `total` or `facet`"));
+    let on_off = |form: &StandardForm| form.objective.squares.terms.iter().filter(|t| t.on.is_some()).count();
+    let auto = lowered("block_lift_2f", &FormulationOptions::default());
+    let facet = lowered("block_lift_2f", &options(true, ForceCost::Facet));
+    assert_eq!(on_off(&auto), 0);
+    // two squares per facet, finger and step: 3 facets, 2 fingers, 5 steps
+    assert_eq!(on_off(&facet), 2 * 3 * 2 * 5);
 }

@@ -43,9 +43,9 @@ pub struct ModelArgs {
     /// at integer points either way; `on` is the tighter relaxation.
     #[arg(long, default_value = "on", value_parser = parse_on_off, action = clap::ArgAction::Set)]
     pub force_hull: bool,
-    /// Force term of the cost: `total` (each finger's `‖λ‖²`, as in the paper) or `facet`
+    /// Force term of the cost: `total` (each finger's `‖λ‖²`, as in the paper), `facet`
     /// (`Σ_f ‖λ_f‖²`, on/off squares of the contact binaries; equal at integer points, and HiGHS
-    /// relaxes them by their perspective).
+    /// relaxes them by their perspective) or `auto` (`facet` on HiGHS, `total` on `bnb`).
     #[arg(long, default_value_t = ForceCost::default())]
     pub force_cost: ForceCost,
     /// Reach bounds: finger positions within the free space at each step, contact parameters
@@ -191,7 +191,7 @@ pub fn run(a: Args) -> CliResult {
     let mut formulation = a.model.formulation_with(a.symmetry);
     formulation.disjunctions = a.disjunctions;
     let opts = PlanOptions { backend, solve, formulation, ..PlanOptions::default() };
-    let prepared = prepare(&scene, &opts.formulation, &LowerOptions::default())?;
+    let prepared = prepare(&scene, &opts.formulation.for_backend(opts.backend), &LowerOptions::default())?;
     if a.print_bounds {
         // `prepare` keeps only the form; lower again for the big-M records (cheap).
         match lower(&prepared.contact.model, &LowerOptions::default()) {

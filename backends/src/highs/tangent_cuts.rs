@@ -225,9 +225,9 @@ mod tests {
         assert!(initial_points(-1.0, 1.0, 0, 1e-3).is_empty());
     }
 
-    #[test]
-    fn tangents_underestimate_and_touch() {
-        let e = Epigraph {
+    /// `s = x₀ ∈ [−1, 1]` with 8 initial cuts, `s` and `t` in columns 1 and 2.
+    fn unit_epigraph(on: Option<usize>) -> Epigraph {
+        Epigraph {
             term: 0,
             weight: 1.0,
             coeffs: vec![(0, 1.0)],
@@ -237,8 +237,13 @@ mod tests {
             points: initial_points(-1.0, 1.0, 8, 1e-4),
             s_col: 1,
             t_col: 2,
-            on: None,
-        };
+            on,
+        }
+    }
+
+    #[test]
+    fn tangents_underestimate_and_touch() {
+        let e = unit_epigraph(None);
         for k in -100..=100 {
             let s = k as f64 / 100.0;
             assert!(e.approximation(s, 0.3) <= s * s + 1e-15);
@@ -253,18 +258,7 @@ mod tests {
 
     #[test]
     fn perspective_cuts_underestimate_the_perspective_and_vanish_when_off() {
-        let e = Epigraph {
-            term: 0,
-            weight: 1.0,
-            coeffs: vec![(0, 1.0)],
-            offset: 0.0,
-            lo: -1.0,
-            hi: 1.0,
-            points: initial_points(-1.0, 1.0, 8, 1e-4),
-            s_col: 1,
-            t_col: 2,
-            on: Some(3),
-        };
+        let e = unit_epigraph(Some(3));
         for k in -100..=100 {
             for z in [0.1, 0.5, 1.0] {
                 let s = k as f64 / 100.0 * z;

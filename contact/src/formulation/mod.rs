@@ -49,20 +49,38 @@ pub enum TorqueForm {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ForceCost {
+    /// [`ForceCost::Facet`] for a backend that relaxes on/off squares by their perspective
+    /// (HiGHS), [`ForceCost::Total`] otherwise: the planner resolves it for its backend
+    /// ([`ForceCost::for_backend`]); [`formulate`] alone, knowing no backend, reads it as
+    /// `Total`.
+    #[default]
+    Auto,
     /// The paper's `‖λ_c(t)‖²` of each finger's total force.
     Total,
     /// `Σ_f ‖λ_f‖²` over the facet forces `λ_f = α_f1·γ_f1 + α_f2·γ_f2`, each an on/off square
     /// of its contact binary `T_f` ([`mico_dsl::QuadExpr::add_square_on`]). The same value at
     /// every integer point (one facet carries the whole force); a backend that relaxes on/off
     /// squares by their perspective (HiGHS's tangent cuts) no longer lets a fractional finger
-    /// cancel forces on opposite facets for free.
-    #[default]
+    /// cancel forces on opposite facets for free. A backend that keeps the plain squares sees a
+    /// different relaxation, not a tighter one (measured: BENCHMARKS.md).
     Facet,
+}
+
+impl ForceCost {
+    /// `Auto` resolved for a backend (see [`ForceCost::Auto`]); the other values unchanged.
+    pub fn for_backend(self, backend: mico_backends::BackendKind) -> ForceCost {
+        match self {
+            ForceCost::Auto if backend.uses_perspective() => ForceCost::Facet,
+            ForceCost::Auto => ForceCost::Total,
+            other => other,
+        }
+    }
 }
 
 impl std::fmt::Display for ForceCost {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(match self {
+            ForceCost::Auto => "auto",
             ForceCost::Total => "total",
             ForceCost::Facet => "facet",
         })
@@ -73,9 +91,10 @@ impl std::str::FromStr for ForceCost {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
         match s {
+            "auto" => Ok(ForceCost::Auto),
             "total" => Ok(ForceCost::Total),
             "facet" => Ok(ForceCost::Facet),
-            other => Err(format!("`{other}`: expected `total` or `facet`")),
+            other => Err(format!("`{other}`: expected `auto`, `total` or `facet`")),
         }
     }
 }
@@ -144,6 +163,14 @@ pub struct FormulationOptions {
     /// parameters to the part a finger can reach there and, sticking, one step later
     /// ([`crate::reach`]); a facet it cannot reach has its binary fixed at 0.
     pub reach_bounds: bool,
+}
+
+impl FormulationOptions {
+    /// These options with the choices that depend on the backend resolved for `backend`
+    /// ([`ForceCost::for_backend`]).
+    pub fn for_backend(&self, backend: mico_backends::BackendKind) -> FormulationOptions {
+        FormulationOptions { force_cost: self.force_cost.for_backend(backend), ..self.clone() }
+    }
 }
 
 impl Default for FormulationOptions {
