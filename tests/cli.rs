@@ -201,3 +201,28 @@ fn bench_only_runs_the_named_scenes_and_rejects_unknown_ones() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("no_such_scene"), "{err}");
 }
+
+#[test]
+fn bench_prints_the_bounds_of_each_scene_and_formulation() {
+    let o = mico(&[
+        "bench",
+        "--only",
+        "block_slide_1f,block_lift_1f",
+        "--formulations",
+        "body,paper",
+        "--repeat",
+        "1",
+        "--time-limit",
+        "30",
+        "--print-bounds",
+    ]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{stdout}{}", String::from_utf8_lossy(&o.stderr));
+    // one table per scene and torque form, each before the comparison table
+    for head in ["== block_slide_1f / body", "== block_slide_1f / paper", "== block_lift_1f / body"] {
+        let at = stdout.find(head).unwrap_or_else(|| panic!("no `{head}` in:\n{stdout}"));
+        assert!(stdout[at..].contains("big-M ("), "{stdout}");
+        assert!(at < stdout.find("median of 1 runs").unwrap_or(0), "{stdout}");
+    }
+    assert_eq!(stdout.matches("big-M (").count(), 4, "{stdout}");
+}

@@ -5,7 +5,9 @@
 //! successive refinement): solve the relaxation; if it is infeasible the exact problem is
 //! infeasible (`proven_infeasible`); if its plan passes the verifier it is `verified`, with the
 //! bracket *relaxation bound ≤ exact optimum ≤ plan cost*; if not, try *polishing* (the exact
-//! problem at the plan's discrete choices and contact locations, a convex QP). When that fails
+//! problem at the plan's discrete choices and contact locations, a convex QP, solved by `bnb`'s
+//! interior point whenever it is compiled, with the table disc's polygon refined by Kelley cuts
+//! and doubled at each violating vertex). When that fails
 //! too, the first time, tighten the bounds of the bilinear factors from the physics
 //! ([`crate::tighten`]: OBBT over the finger's facet cases, which can itself prove
 //! infeasibility) and solve again; after that, split, for every bilinear

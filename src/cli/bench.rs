@@ -1,7 +1,8 @@
 //! `mico bench [--backends highs,bnb] [--scenes DIR] [--repeat N] [--time-limit S] [--csv OUT.csv]
-//! [--formulations body,paper] [--symmetry on,off,lex] [--disjunctions bigm,hull]`: the main job. Solves
-//! every scene with every compiled backend (and every listed formulation, symmetry choice and
-//! disjunction lowering), then prints one table.
+//! [--formulations body,paper] [--symmetry on,off,lex] [--disjunctions bigm,hull] [--print-bounds]`:
+//! the main job. Solves every scene with every compiled backend (and every listed formulation,
+//! symmetry choice and disjunction lowering), then prints one table; with `--print-bounds`, each
+//! scene and formulation's derived big-Ms and McCormick ranges first.
 //!
 //! Each combination runs `--repeat` times when its first run decided (a run stopped by the time
 //! limit is not repeated: its time is the limit); the table shows the median time.
@@ -13,10 +14,11 @@ use indicatif::{ProgressBar, ProgressStyle};
 use mico::backends::{BackendKind, SolveOptions};
 use mico::contact::exact::{plan_exact, ExactOptions};
 use mico::contact::formulation::TorqueForm;
-use mico::contact::planner::{plan, Plan, PlanOptions};
+use mico::contact::planner::{plan, prepare, Plan, PlanOptions};
 use mico::contact::verdict::Verdict;
 use mico::contact::Scene;
-use mico::dsl::DisjunctionLowering;
+use mico::dsl::lower::report::bounds_table;
+use mico::dsl::{lower, DisjunctionLowering, LowerOptions};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -53,6 +55,10 @@ pub struct Args {
     /// Exact mode (refine and polish until verified or proven infeasible).
     #[arg(long)]
     exact: bool,
+    /// Before solving each scene and formulation, print every derived big-M and every McCormick
+    /// envelope's ranges (as `mico solve --print-bounds`).
+    #[arg(long)]
+    print_bounds: bool,
     /// Also write the table as CSV.
     #[arg(long)]
     csv: Option<PathBuf>,
@@ -152,6 +158,20 @@ pub fn run(a: Args) -> CliResult {
             }
         }
         for &(form, symmetry, disj) in &combos {
+            if a.print_bounds {
+                let mut formulation = a.model.formulation_with(symmetry);
+                formulation.torque = form;
+                formulation.disjunctions = disj;
+                let prepared = prepare(scene, &formulation, &LowerOptions::default())?;
+                let table = match lower(&prepared.contact.model, &LowerOptions::default()) {
+                    Ok(l) => bounds_table(&l),
+                    Err(e) => format!("bounds: not derived, lowering stopped: {e}\n"),
+                };
+                bar.suspend(|| {
+                    println!("== {} / {} / symmetry {} / {disj}", scene.name(), form_name(form), symmetry.name());
+                    print!("{table}");
+                });
+            }
             for &backend in &backends {
                 bar.set_message(format!(
                     "{} / {} / {} / {disj} / {}",
