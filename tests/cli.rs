@@ -225,4 +225,9 @@ fn bench_prints_the_bounds_of_each_scene_and_formulation() {
         assert!(at < stdout.find("median of 1 runs").unwrap_or(0), "{stdout}");
     }
     assert_eq!(stdout.matches("big-M (").count(), 4, "{stdout}");
+    // the model's settings head the comparison
+    assert!(
+        stdout.contains("cost force,acceleration,margin, priorities on, force hull on, force cost auto, reach on"),
+        "{stdout}"
+    );
 }

@@ -38,3 +38,14 @@ fn small_objectives_solve_on_both_backends_to_the_same_optimum() {
     let (h, b) = (ho.expect("highs objective"), bo.expect("bnb objective"));
     assert!((h - b).abs() <= 1e-6 * h.abs().max(b.abs()), "highs {h} vs bnb {b}");
 }
+
+#[test]
+fn cost_terms_print_as_they_parse() {
+    for spec in ["force,acceleration,margin", "force", "acceleration,margin", "none"] {
+        let t: CostTerms = if spec == "none" { "".parse().unwrap() } else { spec.parse().unwrap() };
+        assert_eq!(t.to_string(), spec);
+        if spec != "none" {
+            assert_eq!(t.to_string().parse::<CostTerms>().unwrap(), t);
+        }
+    }
+}

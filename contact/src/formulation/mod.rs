@@ -116,6 +116,18 @@ impl Default for CostTerms {
     }
 }
 
+impl std::fmt::Display for CostTerms {
+    /// The `--cost` spelling: the included terms, comma-separated (`none` when there is none).
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let names: Vec<&str> = [(self.force, "force"), (self.acceleration, "acceleration"), (self.margin, "margin")]
+            .iter()
+            .filter_map(|&(on, name)| on.then_some(name))
+            .collect();
+        f.write_str(if names.is_empty() { "none" } else { "" })?;
+        f.write_str(&names.join(","))
+    }
+}
+
 impl std::str::FromStr for CostTerms {
     type Err = String;
     /// A comma-separated list of `force`, `acceleration`, `margin` (e.g. `force,margin`).
