@@ -1,7 +1,8 @@
 //! The cost's terms one by one (`CostTerms`): both backends reach the same optimum on a scene
 //! where HiGHS's outer approximation once declared the model infeasible after tightening its
 //! feasibility tolerance for a small objective (force + acceleration, no margin: J ≈ 0.055).
-//! Each solve under a stated time limit.
+//! Each solve under a stated time limit: generous, because the debug build of `bnb` takes 6–9 s
+//! on this scene (0.5 s in release); the limit only keeps a stuck solve from stalling the tests.
 
 #![cfg(all(feature = "highs", feature = "clarabel"))]
 
@@ -14,7 +15,7 @@ use mico_contact::planner::{plan, PlanOptions};
 use mico_contact::solution::Status;
 use std::time::Duration;
 
-const TIME_LIMIT: Duration = Duration::from_secs(8);
+const TIME_LIMIT: Duration = Duration::from_secs(30);
 
 fn solve(backend: BackendKind, cost: CostTerms) -> (Status, Option<f64>) {
     let scene = load("triangle_pivot_2f");

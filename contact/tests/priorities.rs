@@ -12,8 +12,10 @@ use mico_dsl::standard_form::ColumnOrigin;
 use mico_dsl::{lower, LowerOptions};
 use std::time::Duration;
 
-/// Per-solve time limit of these tests.
-const TIME_LIMIT: Duration = Duration::from_secs(8);
+/// Per-solve time limit of these tests: generous, because without priorities the debug build
+/// of `bnb` needs well over 8 s on the 2-finger lift (5.6 s and 70 nodes in release, against
+/// 1.5 s and 10 nodes with them); the limit only keeps a stuck solve from stalling the tests.
+const TIME_LIMIT: Duration = Duration::from_secs(30);
 
 #[test]
 fn priorities_reach_the_right_columns() {
