@@ -406,3 +406,39 @@ fn moderate_miqp_converges_and_both_refinements_agree() {
         cuts_only.notes.last()
     );
 }
+
+/// The `(rounds, fixed-integer QP solves)` of an outer-approximation report, from its note.
+fn oa_counts(r: &SolveReport) -> (usize, usize) {
+    let note = r.notes.iter().find(|n| n.starts_with("outer approximation")).expect("an outer-approximation note");
+    let number_before = |word: &str| -> usize {
+        let head = &note[..note.find(word).unwrap_or_else(|| panic!("`{word}` in {note}"))];
+        head.split_whitespace().last().and_then(|w| w.parse().ok()).unwrap_or_else(|| panic!("a count in {note}"))
+    };
+    (number_before("round(s)"), number_before("fixed-integer QP"))
+}
+
+#[test]
+fn an_assignment_already_solved_as_a_qp_is_not_solved_again() {
+    // One feasible assignment (z = 1): every round's MILP returns it, and its QP is solved once.
+    // The targets lie between the geometric tangent points, so the cuts need more than one round.
+    let mut model = Model::new("one_assignment");
+    let x = model.add_vars("x", 3, VarSpec::continuous(-2.0, 2.0)).unwrap();
+    let z = model.add_var(VarSpec::binary().named("z")).unwrap();
+    model.add(LinearConstraint::geq(LinExpr::from(z), 1.0)).unwrap();
+    let sum: LinExpr = x.iter().map(|&v| LinExpr::from(v)).sum();
+    model.add(LinearConstraint::leq(sum - 1.5 * z, 0.0)).unwrap();
+    let targets = [0.737, -0.291, 1.113];
+    let mut obj = QuadExpr::new();
+    for (&xi, &t) in x.iter().zip(&targets) {
+        obj.add_square(1.0, xi - t);
+    }
+    model.minimize(obj).unwrap();
+    // The optimum by hand: project the targets onto Σx ≤ 1.5 (their sum 1.559 exceeds it).
+    let shift = (targets.iter().sum::<f64>() - 1.5) / 3.0;
+    let opt = 3.0 * shift * shift;
+    let r = solve(&model, &opts());
+    assert_optimal(&r, opt, "one assignment");
+    let (rounds, qps) = oa_counts(&r);
+    assert!(rounds >= 2, "the test needs several rounds to mean anything: {:?}", r.notes);
+    assert_eq!(qps, 1, "{:?}", r.notes);
+}

@@ -16,7 +16,7 @@
 //!    (a better upper bound), and tangents there are the linearisation of the whole objective at
 //!    that QP's optimum, which no point with that assignment can undercut, so an assignment is
 //!    not revisited unless it can still improve (Duran–Grossmann outer approximation, which
-//!    terminates).
+//!    terminates). An assignment whose QP was solved once is not solved again.
 //! 5. Stop when `true cost − bound` is within the gap tolerances (status optimal, honestly), or
 //!    at the time, node or round limit with the bracket reported. Otherwise add a tangent at
 //!    every square whose approximation at the new points is short of the true square and go
@@ -108,6 +108,10 @@ pub(crate) fn solve(session: &mut Session<'_>) -> Result<SolveReport, BackendErr
     let is_mip = built.is_mip;
     let use_qp = is_mip && settings.native_qp;
     let mut fixed_qp = None;
+    // Integer assignments whose fixed-integer QP was solved in an earlier round: its optimum is
+    // already in the incumbent (or worse than it) and tangents there are already cuts, so a
+    // later round that returns to the assignment (typically the MIP start) needs no new QP.
+    let mut solved_assignments: Vec<Vec<f64>> = Vec::new();
     let integer_cols: Vec<usize> = form.columns.iter().enumerate().filter(|(_, c)| c.integer).map(|(j, _)| j).collect();
 
     let (mut rel, mut abs) = (0.5 * opts.rel_gap, 0.5 * opts.abs_gap);
@@ -228,7 +232,7 @@ pub(crate) fn solve(session: &mut Session<'_>) -> Result<SolveReport, BackendErr
                 }
                 let assignment: Vec<f64> =
                     integer_cols.iter().map(|&j| p[j].round().clamp(form.columns[j].lb, form.columns[j].ub)).collect();
-                if seen.contains(&assignment) {
+                if seen.contains(&assignment) || solved_assignments.contains(&assignment) {
                     continue;
                 }
                 if fixed_qp.is_none() {
@@ -240,12 +244,13 @@ pub(crate) fn solve(session: &mut Session<'_>) -> Result<SolveReport, BackendErr
                 for (&j, &v) in integer_cols.iter().zip(&assignment) {
                     q.highs.change_col_bounds(j, v, v)?;
                 }
-                seen.push(assignment);
+                seen.push(assignment.clone());
                 session.configure(q, rel, abs)?;
                 let qr = session.run(q)?;
                 qp_solves += 1;
                 match (qr.outcome, qr.x) {
                     (Outcome::Optimal, Some(xq)) => {
+                        solved_assignments.push(assignment);
                         let cq = form.objective_value(&xq);
                         if best.as_ref().is_none_or(|b| cq < b.cost) {
                             best = Some(Incumbent { cost: cq, x: xq.clone() });
