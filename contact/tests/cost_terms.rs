@@ -1,8 +1,9 @@
 //! The cost's terms one by one (`CostTerms`): both backends reach the same optimum on a scene
 //! where HiGHS's outer approximation once declared the model infeasible after tightening its
 //! feasibility tolerance for a small objective (force + acceleration, no margin: J ≈ 0.055).
-//! Each solve under a stated time limit: generous, because the debug build of `bnb` takes 6–9 s
-//! on this scene (0.5 s in release); the limit only keeps a stuck solve from stalling the tests.
+//! Each solve under a stated time limit: generous, because the debug build of `bnb` took 8.5 s
+//! and 104 nodes on this cost (5.5 s in release; `mico solve … --backend bnb --cost
+//! force,acceleration`, 2026-12-17); the limit only keeps a stuck solve from stalling the tests.
 
 #![cfg(all(feature = "highs", feature = "clarabel"))]
 

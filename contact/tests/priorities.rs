@@ -13,8 +13,9 @@ use mico_dsl::{lower, LowerOptions};
 use std::time::Duration;
 
 /// Per-solve time limit of these tests: generous, because without priorities the debug build
-/// of `bnb` needs well over 8 s on the 2-finger lift (5.6 s and 70 nodes in release, against
-/// 1.5 s and 10 nodes with them); the limit only keeps a stuck solve from stalling the tests.
+/// of `bnb` took 10.0 s and 70 nodes on the 2-finger lift at this gap (5.6 s in release, against
+/// 1.5 s and 10 nodes with priorities; 2026-12-17); the limit only keeps a stuck solve from
+/// stalling the tests.
 const TIME_LIMIT: Duration = Duration::from_secs(30);
 
 #[test]
