@@ -8,7 +8,7 @@
 //!
 //! Run with `cargo bench -p mico-backends --no-default-features --features clarabel --bench bnb`.
 
-#[path = "../tests/bnb_common/mod.rs"]
+#[path = "../tests/backends_tests/bnb_common/mod.rs"]
 mod bnb_common;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};

@@ -41,7 +41,7 @@ use mico_dsl::StandardForm;
 /// Improving MILP solutions collected per round (cuts are added at all of them).
 const POOL_PER_ROUND: usize = 8;
 /// The tightest feasibility tolerance this backend gives HiGHS. At 1e-10 HiGHS 1.16 called
-/// wrong MILP optima optimal (2 of 200 random on/off-square instances in `tests/perspective.rs`,
+/// wrong MILP optima optimal (2 of 200 random on/off-square instances in `tests/backends_tests/perspective.rs`,
 /// e.g. −0.0444 against the true −0.1740); at 1e-9, none of 600.
 pub(crate) const MIN_FEAS_TOL: f64 = 1e-9;
 /// Fixed-integer QPs solved per round at most (distinct integer assignments, best first).

@@ -1,0 +1,114 @@
+//! Validity of the dual bounds: at every node of small instances (every partial assignment of
+//! the binaries is a node a binary branch-and-bound can create) the node relaxation's bound is
+//! at most the node's true optimum, computed by enumerating the node's subtree with Clarabel;
+//! a node the relaxation calls infeasible has no feasible assignment; and across random
+//! instances the root bound is at most the optimum.
+#![cfg(feature = "clarabel")]
+
+use crate::bnb_common::{enumerate, enumerate_box, random_instance};
+use mico_backends::bnb::{NodeRelaxation, NodeStatus};
+use mico_dsl::{lower, LowerOptions};
+
+fn slack(v: f64) -> f64 {
+    1e-7 * v.abs().max(1.0)
+}
+
+#[test]
+fn every_node_bound_is_below_the_subtree_optimum() {
+    let mut nodes = 0usize;
+    let mut infeasible_nodes = 0usize;
+    for seed in 0..40u64 {
+        let nb = 2 + (seed as usize % 4); // 2..=5 binaries: 3^5 = 243 nodes at most
+        let inst = random_instance(1000 + seed, nb, 2, 0.1);
+        let Ok(lowered) = lower(&inst.model, &LowerOptions::default()) else { continue };
+        let form = lowered.form;
+        let mut relax = NodeRelaxation::new(&form).unwrap();
+        let (lb0, ub0) = relax.root_box();
+        let ints: Vec<usize> = (0..form.num_cols()).filter(|&j| form.columns[j].integer).collect();
+        let total = 3usize.pow(ints.len() as u32);
+        for code in 0..total {
+            let (mut lb, mut ub) = (lb0.clone(), ub0.clone());
+            let mut c = code;
+            for &j in &ints {
+                match c % 3 {
+                    0 => {}
+                    1 => ub[j] = ub[j].min(0.0),
+                    _ => lb[j] = lb[j].max(1.0),
+                }
+                c /= 3;
+            }
+            let truth = if lb.iter().zip(&ub).any(|(l, u)| l > u) { None } else { enumerate_box(&form, &lb, &ub) };
+            let r = relax.solve(&lb, &ub).unwrap();
+            nodes += 1;
+            match (r.status, truth) {
+                (NodeStatus::Infeasible, None) => infeasible_nodes += 1,
+                (NodeStatus::Infeasible, Some(v)) => panic!("seed {seed} node {code}: called infeasible, optimum {v}"),
+                (NodeStatus::Bounded { bound, .. }, Some(v)) => {
+                    assert!(bound <= v + slack(v), "seed {seed} node {code}: bound {bound} above optimum {v}")
+                }
+                (NodeStatus::Bounded { .. }, None) => {}
+                (s, _) => panic!("seed {seed} node {code}: {s:?}"),
+            }
+        }
+        // one solver per instance, built once and updated in place
+        assert_eq!(relax.builds(), 1, "seed {seed}");
+    }
+    assert!(nodes > 2000 && infeasible_nodes > 100, "{nodes} nodes, {infeasible_nodes} infeasible");
+}
+
+#[test]
+fn root_bound_is_below_the_optimum_across_random_instances() {
+    let mut checked = 0;
+    for seed in 0..120u64 {
+        let inst = random_instance(5000 + seed, 1 + (seed as usize % 8), 1 + (seed as usize % 3), 0.1);
+        let Ok(lowered) = lower(&inst.model, &LowerOptions::default()) else { continue };
+        let form = lowered.form;
+        let Some(opt) = enumerate(&form) else { continue };
+        let mut relax = NodeRelaxation::new(&form).unwrap();
+        let (lb, ub) = relax.root_box();
+        match relax.solve(&lb, &ub).unwrap().status {
+            NodeStatus::Bounded { bound, primal } => {
+                assert!(bound <= opt + slack(opt), "seed {seed}: root bound {bound} above optimum {opt}");
+                // and tight at the relaxation's own optimum
+                if let Some(pv) = primal {
+                    assert!(
+                        bound <= pv + slack(pv) && bound >= pv - 1e-5 * pv.abs().max(1.0),
+                        "seed {seed}: {bound} vs {pv}"
+                    );
+                }
+                checked += 1;
+            }
+            s => panic!("seed {seed}: {s:?}"),
+        }
+    }
+    assert!(checked > 80, "{checked}");
+}
+
+#[test]
+fn update_in_place_and_rebuild_give_the_same_bounds() {
+    use mico_backends::bnb::RelaxationMode;
+    let inst = random_instance(77, 6, 3, 0.0);
+    let form = lower(&inst.model, &LowerOptions::default()).unwrap().form;
+    let mut a = NodeRelaxation::new(&form).unwrap();
+    let mut b = NodeRelaxation::new(&form).unwrap();
+    b.set_mode(RelaxationMode::Rebuild);
+    let (lb0, ub0) = a.root_box();
+    let ints: Vec<usize> = (0..form.num_cols()).filter(|&j| form.columns[j].integer).collect();
+    let mut solved = 0u64;
+    for k in 0..ints.len() {
+        let (mut lb, mut ub) = (lb0.clone(), ub0.clone());
+        ub[ints[k]] = 0.0;
+        lb[ints[(k + 1) % ints.len()]] = 1.0;
+        let (ra, rb) = (a.solve(&lb, &ub).unwrap(), b.solve(&lb, &ub).unwrap());
+        match (ra.status, rb.status) {
+            (NodeStatus::Bounded { bound: x, .. }, NodeStatus::Bounded { bound: y, .. }) => {
+                solved += 1;
+                assert!((x - y).abs() <= 1e-9 * x.abs().max(1.0), "{x} vs {y}")
+            }
+            (x, y) => assert_eq!(x, y),
+        }
+    }
+    assert_eq!(a.builds(), 1);
+    // a rebuild per solved node (nodes infeasible by propagation need no solve)
+    assert!(solved > 0 && b.builds() >= solved, "{solved} solved, {} builds", b.builds());
+}

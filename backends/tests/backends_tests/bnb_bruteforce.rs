@@ -1,0 +1,65 @@
+//! Brute force: on a few hundred small random MIQPs (seeded, at most 10 binaries, some
+//! infeasible by construction) the `bnb` optimum equals the best over all binary assignments,
+//! each solved as a Clarabel QP; infeasible instances are reported infeasible; every returned
+//! point passes the model check.
+#![cfg(feature = "clarabel")]
+
+use crate::bnb_common;
+
+use crate::bnb_common::{close, enumerate, random_instance};
+use mico_backends::{solve_model, BackendKind, SolveOptions, Status};
+use mico_dsl::{lower, LowerError, LowerOptions};
+
+/// Solves instance `seed` with `opts` and compares with the enumeration. Returns the status.
+fn check_instance(seed: u64, opts: &SolveOptions) -> Status {
+    let mut rng = bnb_common::Rng::new(seed ^ 0xABCD);
+    let nb = 1 + rng.below(10);
+    let nc = 1 + rng.below(4);
+    let inst = random_instance(seed, nb, nc, 0.15);
+    let m = &inst.model;
+    let expected = match lower(m, &LowerOptions::plain()) {
+        Ok(l) => enumerate(&l.form).map(|v| l.form.user_objective(v)),
+        Err(LowerError::Infeasible { .. }) => None,
+        Err(e) => panic!("seed {seed}: lowering failed: {e}"),
+    };
+    if inst.infeasible_by_construction {
+        assert!(expected.is_none(), "seed {seed}: constructed infeasible but enumeration found {expected:?}");
+    }
+    let r = solve_model(m, BackendKind::Bnb, &LowerOptions::default(), opts).unwrap();
+    match expected {
+        None => {
+            assert_eq!(r.status, Status::Infeasible, "seed {seed}: {:?} {:?}", r.objective, r.notes);
+            assert!(r.values.is_none());
+        }
+        Some(best) => {
+            assert_eq!(r.status, Status::Optimal, "seed {seed}: {:?}", r.notes);
+            let got = r.objective.unwrap();
+            assert!(close(got, best, 1e-6), "seed {seed}: bnb {got} vs enumeration {best} ({:?})", r.notes);
+            let check = r.check.as_ref().unwrap();
+            assert!(check.passes_relaxed(1e-6), "seed {seed}: {}", check.summary());
+            assert!((check.objective - got).abs() <= 1e-9 * got.abs().max(1.0));
+            let bound = r.bound.unwrap();
+            let sense_ok = match m.objective().sense {
+                mico_dsl::Sense::Minimize => bound <= got + 1e-9 * got.abs().max(1.0),
+                mico_dsl::Sense::Maximize => bound >= got - 1e-9 * got.abs().max(1.0),
+            };
+            assert!(sense_ok, "seed {seed}: bound {bound} on the wrong side of {got}");
+        }
+    }
+    r.status
+}
+
+#[test]
+fn random_miqps_match_enumeration() {
+    let opts = SolveOptions::default();
+    let (mut optimal, mut infeasible) = (0, 0);
+    for seed in 0..300u64 {
+        match check_instance(seed, &opts) {
+            Status::Optimal => optimal += 1,
+            Status::Infeasible => infeasible += 1,
+            s => panic!("seed {seed}: {s}"),
+        }
+    }
+    // the generator makes both kinds
+    assert!(optimal > 150 && infeasible > 20, "{optimal} optimal, {infeasible} infeasible");
+}

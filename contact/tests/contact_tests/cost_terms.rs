@@ -1,0 +1,51 @@
+//! The cost's terms one by one (`CostTerms`): both backends reach the same optimum on a scene
+//! where HiGHS's outer approximation once declared the model infeasible after tightening its
+//! feasibility tolerance for a small objective (force + acceleration, no margin: J ≈ 0.055).
+//! Each solve under a stated time limit: generous, because the debug build of `bnb` took 8.5 s
+//! and 104 nodes on this cost (5.5 s in release; `mico solve … --backend bnb --cost
+//! force,acceleration`, 2026-12-17); the limit only keeps a stuck solve from stalling the tests.
+
+#![cfg(all(feature = "highs", feature = "clarabel"))]
+
+use crate::common::load;
+use mico_backends::{BackendKind, SolveOptions};
+use mico_contact::formulation::{CostTerms, FormulationOptions};
+use mico_contact::planner::{plan, PlanOptions};
+use mico_contact::solution::Status;
+use std::time::Duration;
+
+const TIME_LIMIT: Duration = Duration::from_secs(30);
+
+fn solve(backend: BackendKind, cost: CostTerms) -> (Status, Option<f64>) {
+    let scene = load("triangle_pivot_2f");
+    let opts = PlanOptions {
+        backend,
+        solve: SolveOptions { time_limit: Some(TIME_LIMIT), ..SolveOptions::default() },
+        formulation: FormulationOptions { cost, ..FormulationOptions::default() },
+        ..PlanOptions::default()
+    };
+    let p = plan(&scene, &opts).expect("plan runs");
+    (p.solution.status, p.solution.objective)
+}
+
+#[test]
+fn small_objectives_solve_on_both_backends_to_the_same_optimum() {
+    let cost = CostTerms { force: true, acceleration: true, margin: false };
+    let (hs, ho) = solve(BackendKind::Highs, cost);
+    let (bs, bo) = solve(BackendKind::Bnb, cost);
+    assert_eq!(hs, Status::Optimal, "highs");
+    assert_eq!(bs, Status::Optimal, "bnb");
+    let (h, b) = (ho.expect("highs objective"), bo.expect("bnb objective"));
+    assert!((h - b).abs() <= 1e-6 * h.abs().max(b.abs()), "highs {h} vs bnb {b}");
+}
+
+#[test]
+fn cost_terms_print_as_they_parse() {
+    for spec in ["force,acceleration,margin", "force", "acceleration,margin", "none"] {
+        let t: CostTerms = if spec == "none" { "".parse().unwrap() } else { spec.parse().unwrap() };
+        assert_eq!(t.to_string(), spec);
+        if spec != "none" {
+            assert_eq!(t.to_string().parse::<CostTerms>().unwrap(), t);
+        }
+    }
+}

@@ -1,0 +1,182 @@
+//! The force hull (per-facet force limit and friction margin, `FormulationOptions::force_hull`)
+//! and the force cost per facet (`ForceCost::Facet`, on/off squares): neither changes an
+//! integer-feasible point's cost, so every combination gives the same verdict and optimum, and
+//! the same value once the binaries are fixed; the hull's relaxation is never weaker than the
+//! paper's rows on the finger's total force, and strictly tighter where opposite facets can
+//! cancel their forces.
+
+use crate::common;
+
+use crate::common::load;
+use mico_backends::{BackendKind, SolveOptions, Status as BackendStatus};
+use mico_contact::formulation::{formulate, ForceCost, FormulationOptions};
+use mico_contact::planner::{plan, Plan, PlanOptions};
+use mico_contact::solution::Status;
+use mico_dsl::{lower, LowerOptions, StandardForm};
+use std::time::Duration;
+
+/// Per-solve time limit of these tests.
+const TIME_LIMIT: Duration = Duration::from_secs(10);
+
+/// Scenes both forms decide well within the limit in a debug build (block_lift_1f is infeasible).
+const SCENES: &[&str] = &["block_slide_1f", "block_lift_1f", "block_lift_2f", "transverse_push_curve_1f"];
+
+/// The formulation with the hull on or off and the force cost per facet or on the total.
+fn options(force_hull: bool, force_cost: ForceCost) -> FormulationOptions {
+    FormulationOptions { force_hull, force_cost, ..FormulationOptions::default() }
+}
+
+fn solve(name: &str, backend: BackendKind, form: &FormulationOptions) -> Plan {
+    let scene = load(name);
+    let opts = PlanOptions {
+        backend,
+        solve: SolveOptions { time_limit: Some(TIME_LIMIT), ..SolveOptions::default() },
+        formulation: form.clone(),
+        ..PlanOptions::default()
+    };
+    let (h, c) = (form.force_hull, form.force_cost);
+    plan(&scene, &opts).unwrap_or_else(|e| panic!("{name} on {backend} (force hull {h}, cost {c}): {e}"))
+}
+
+fn lowered(name: &str, form: &FormulationOptions) -> StandardForm {
+    let cm = formulate(&load(name), form).unwrap();
+    lower(&cm.model, &LowerOptions::default()).unwrap().form
+}
+
+fn relative_tol(v: f64) -> f64 {
+    1e-6 * v.abs().max(1.0)
+}
+
+#[test]
+fn every_form_gives_the_same_verdict_and_optimum() {
+    // the hull with the cost per facet, the paper's rows with the paper's cost, and the hull with
+    // the paper's cost
+    let forms = [(true, ForceCost::Facet), (false, ForceCost::Total), (true, ForceCost::Total)];
+    let mut compared = 0;
+    for &backend in &BackendKind::compiled() {
+        for name in SCENES {
+            let plans: Vec<Plan> = forms.iter().map(|&(h, c)| solve(name, backend, &options(h, c))).collect();
+            for (p, (h, c)) in plans.iter().zip(&forms) {
+                let s = &p.solution;
+                eprintln!(
+                    "{name} {backend} hull {h} cost {c}: {} {:?} {:.3}s {} nodes",
+                    s.status.as_str(),
+                    s.objective,
+                    s.solve_seconds,
+                    s.nodes.unwrap_or(0)
+                );
+            }
+            let a = &plans[0].solution;
+            for b in plans[1..].iter().map(|p| &p.solution) {
+                if !(a.status.decided() && b.status.decided()) {
+                    continue; // a limit on a loaded machine: nothing to compare
+                }
+                assert_eq!(a.status, b.status, "{name} on {backend}");
+                if a.status == Status::Optimal {
+                    let (x, y) = (a.objective.unwrap(), b.objective.unwrap());
+                    assert!(
+                        (x - y).abs() <= relative_tol(x),
+                        "{name} on {backend}: hull and cost per facet {x} vs {y}"
+                    );
+                }
+                compared += 1;
+            }
+        }
+    }
+    let total = 2 * SCENES.len() * BackendKind::compiled().len();
+    assert!(compared + 2 >= total, "only {compared} of {total} pairs decided");
+}
+
+/// Drops integrality, or fixes every integer column at `fix` (by column name), and solves.
+#[cfg(feature = "clarabel")]
+fn relaxation_value(mut form: StandardForm, fix: Option<&[(String, f64)]>) -> f64 {
+    for c in &mut form.columns {
+        if let Some(values) = fix.filter(|_| c.integer) {
+            let v = values.iter().find(|(n, _)| *n == c.name).unwrap_or_else(|| panic!("no value for {}", c.name)).1;
+            c.lb = v;
+            c.ub = v;
+        }
+        c.integer = false;
+    }
+    let opts = SolveOptions { time_limit: Some(TIME_LIMIT), ..SolveOptions::default() };
+    let r = BackendKind::Bnb.instance().unwrap().solve(&form, &opts).unwrap();
+    match r.status {
+        BackendStatus::Optimal => r.objective.unwrap(),
+        BackendStatus::Infeasible => f64::INFINITY,
+        other => panic!("relaxation ended {other}"),
+    }
+}
+
+/// Every scene of the problem set: the hull's relaxation bound is never below the paper rows',
+/// and on the 2-finger scenes, where a fractional finger can push on opposite facets at once, it
+/// is strictly above it (by more than 1% of the bound on the block pivot).
+#[cfg(feature = "clarabel")]
+#[test]
+fn the_hull_relaxation_is_never_weaker_and_tighter_with_two_fingers() {
+    let mut tighter = Vec::new();
+    for entry in std::fs::read_dir(common::scenes_dir()).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_none_or(|x| x != "toml") {
+            continue;
+        }
+        let name = path.file_stem().unwrap().to_str().unwrap().to_string();
+        // the paper's cost on both sides: this compares the rows
+        let on = relaxation_value(lowered(&name, &options(true, ForceCost::Total)), None);
+        let off = relaxation_value(lowered(&name, &options(false, ForceCost::Total)), None);
+        eprintln!("{name}: relaxation bound with the hull {on}, with the paper rows {off}");
+        assert!(on >= off - relative_tol(off), "{name}: hull {on} below {off}");
+        if on > off + 1e-3 * off.abs().max(1.0) {
+            tighter.push(name.clone());
+        }
+        if name == "block_pivot_2f" {
+            assert!(on - off > 0.01 * off.abs(), "{name}: hull {on} not 1% above {off}");
+        }
+    }
+    for name in ["block_lift_2f", "block_pivot_2f", "triangle_pivot_2f", "transverse_rotate_2f"] {
+        assert!(tighter.iter().any(|n| n == name), "{name} not tighter: {tighter:?}");
+    }
+}
+
+/// With every binary fixed at the optimal plan's values, the hull with the cost per facet and the
+/// paper's form are the same convex problem: one facet carries the whole force, so the per-facet rows and squares
+/// say what the rows and squares on the total say.
+#[cfg(feature = "clarabel")]
+#[test]
+fn fixed_binaries_give_the_same_value_in_both_forms() {
+    let hull = options(true, ForceCost::Facet);
+    for name in ["block_lift_2f", "block_slide_1f"] {
+        let p = solve(name, BackendKind::Bnb, &hull);
+        assert_eq!(p.solution.status, Status::Optimal, "{name}");
+        let form = lowered(name, &hull);
+        let x = p.report.columns.as_ref().unwrap_or_else(|| panic!("{name}: no point"));
+        let fix: Vec<(String, f64)> =
+            form.columns.iter().zip(x).filter(|(c, _)| c.integer).map(|(c, &v)| (c.name.clone(), v.round())).collect();
+        assert!(!fix.is_empty());
+        let on = relaxation_value(form, Some(&fix));
+        let off = relaxation_value(lowered(name, &options(false, ForceCost::Total)), Some(&fix));
+        eprintln!(
+            "{name}: fixed-binary value with the hull and cost per facet {on}, with the paper's rows and cost {off}"
+        );
+        assert!(on.is_finite(), "{name}: the optimum's assignment is infeasible");
+        assert!((on - off).abs() <= 1e-5 * on.abs().max(1.0), "{name}: {on} vs {off}");
+        let best = p.solution.objective.unwrap();
+        assert!((on - best).abs() <= 1e-5 * best.abs().max(1.0), "{name}: fixed {on} vs optimum {best}");
+    }
+}
+
+/// `auto` is the per-facet cost where the backend uses its perspective (HiGHS) and the paper's
+/// cost elsewhere; `formulate` alone reads it as the paper's.
+#[test]
+fn auto_force_cost_follows_the_backend() {
+    assert_eq!(ForceCost::Auto.for_backend(BackendKind::Highs), ForceCost::Facet);
+    assert_eq!(ForceCost::Auto.for_backend(BackendKind::Bnb), ForceCost::Total);
+    assert_eq!(ForceCost::Total.for_backend(BackendKind::Highs), ForceCost::Total);
+    assert_eq!("facet".parse::<ForceCost>(), Ok(ForceCost::Facet));
+    assert!("perspective".parse::<ForceCost>().unwrap_err().contains("expected `auto`, `total` or `facet`"));
+    let on_off = |form: &StandardForm| form.objective.squares.terms.iter().filter(|t| t.on.is_some()).count();
+    let auto = lowered("block_lift_2f", &FormulationOptions::default());
+    let facet = lowered("block_lift_2f", &options(true, ForceCost::Facet));
+    assert_eq!(on_off(&auto), 0);
+    // two squares per facet, finger and step: 3 facets, 2 fingers, 5 steps
+    assert_eq!(on_off(&facet), 2 * 3 * 2 * 5);
+}
