@@ -84,32 +84,44 @@ fn solve(scene: &mico_contact::Scene, backend: BackendKind, order: Option<Symmet
     (p.solution.status, p.solution.objective)
 }
 
-#[test]
-fn the_optimum_does_not_change() {
+/// The T = 5 two-finger scenes solved with and without symmetry breaking on `backend`: no
+/// version is infeasible, and where both decide their optima agree.
+fn the_optimum_does_not_change_on(backend: BackendKind) {
     // The T = 5 two-finger scenes (the T = 10 ones do not decide within the limit).
     let scenes = ["block_lift_2f", "triangle_pivot_2f", "block_pivot_2f", "transverse_rotate_2f"];
-    for backend in BackendKind::compiled() {
-        let mut compared = 0;
-        for name in scenes {
-            let scene = load(name);
-            let (s0, j0) = solve(&scene, backend, None);
-            let orders: &[SymmetryOrder] = if name == "block_lift_2f" {
-                &[SymmetryOrder::FirstStep, SymmetryOrder::Lexicographic]
-            } else {
-                &[SymmetryOrder::FirstStep]
-            };
-            for &order in orders {
-                let (s1, j1) = solve(&scene, backend, Some(order));
-                eprintln!("{name} {backend:?} off: {s0:?} {j0:?}; {order:?}: {s1:?} {j1:?}");
-                // Symmetry breaking removes no feasible class: an off-optimal scene stays feasible.
-                assert_ne!(s1, Status::Infeasible, "{name} {backend:?} {order:?}");
-                if let (Status::Optimal, Status::Optimal, Some(a), Some(b)) = (s0, s1, j0, j1) {
-                    let rel = (a - b).abs() / a.abs().max(b.abs()).max(1.0);
-                    assert!(rel <= 1e-6, "{name} {backend:?} {order:?}: off {a}, on {b} (rel {rel:.1e})");
-                    compared += 1;
-                }
+    let mut compared = 0;
+    for name in scenes {
+        let scene = load(name);
+        let (s0, j0) = solve(&scene, backend, None);
+        let orders: &[SymmetryOrder] = if name == "block_lift_2f" {
+            &[SymmetryOrder::FirstStep, SymmetryOrder::Lexicographic]
+        } else {
+            &[SymmetryOrder::FirstStep]
+        };
+        for &order in orders {
+            let (s1, j1) = solve(&scene, backend, Some(order));
+            eprintln!("{name} {backend:?} off: {s0:?} {j0:?}; {order:?}: {s1:?} {j1:?}");
+            // Symmetry breaking removes no feasible class: an off-optimal scene stays feasible.
+            assert_ne!(s1, Status::Infeasible, "{name} {backend:?} {order:?}");
+            if let (Status::Optimal, Status::Optimal, Some(a), Some(b)) = (s0, s1, j0, j1) {
+                let rel = (a - b).abs() / a.abs().max(b.abs()).max(1.0);
+                assert!(rel <= 1e-6, "{name} {backend:?} {order:?}: off {a}, on {b} (rel {rel:.1e})");
+                compared += 1;
             }
         }
-        assert!(compared >= 1, "{backend:?}: no scene decided with and without symmetry breaking");
     }
+    assert!(compared >= 1, "{backend:?}: no scene decided with and without symmetry breaking");
+}
+
+// One test per backend, so that the two run side by side.
+#[cfg(feature = "highs")]
+#[test]
+fn the_optimum_does_not_change_on_highs() {
+    the_optimum_does_not_change_on(BackendKind::Highs);
+}
+
+#[cfg(feature = "clarabel")]
+#[test]
+fn the_optimum_does_not_change_on_bnb() {
+    the_optimum_does_not_change_on(BackendKind::Bnb);
 }
