@@ -299,8 +299,21 @@ pub fn distance_to_segment(a: Vec2, b: Vec2, p: Vec2) -> f64 {
 
 /// Signed area of a polygon (positive for counter-clockwise vertex order).
 pub fn signed_area(vertices: &[Vec2]) -> f64 {
+    let o = vertex_mean(vertices);
     let n = vertices.len();
-    (0..n).map(|i| vertices[i].cross(vertices[(i + 1) % n])).sum::<f64>() / 2.0
+    (0..n).map(|i| (vertices[i] - o).cross(vertices[(i + 1) % n] - o)).sum::<f64>() / 2.0
+}
+
+/// The mean of the vertices (zero for none): the reference point of the area formulas. They
+/// sum products of coordinates, so about a far-away origin they would lose the digits of a
+/// small polygon (the second moment by `(distance / size)²`); about a point inside, they keep
+/// them.
+fn vertex_mean(vertices: &[Vec2]) -> Vec2 {
+    if vertices.is_empty() {
+        return Vec2::ZERO;
+    }
+    let sum = vertices.iter().fold(Vec2::ZERO, |acc, &v| acc + v);
+    sum * (1.0 / vertices.len() as f64)
 }
 
 /// Area centroid of a simple polygon with non-zero area (`None` for zero area).
@@ -310,12 +323,13 @@ pub fn centroid(vertices: &[Vec2]) -> Option<Vec2> {
     if a.abs() < 1e-300 {
         return None;
     }
+    let o = vertex_mean(vertices);
     let mut c = Vec2::ZERO;
     for i in 0..n {
-        let (p, q) = (vertices[i], vertices[(i + 1) % n]);
+        let (p, q) = (vertices[i] - o, vertices[(i + 1) % n] - o);
         c += (p + q) * p.cross(q);
     }
-    Some(c * (1.0 / (6.0 * a)))
+    Some(o + c * (1.0 / (6.0 * a)))
 }
 
 /// Polar second moment of area `∫(x² + y²) dA` of a simple counter-clockwise polygon about
@@ -323,15 +337,16 @@ pub fn centroid(vertices: &[Vec2]) -> Option<Vec2> {
 pub fn polar_moment_about_centroid(vertices: &[Vec2]) -> Option<f64> {
     let n = vertices.len();
     let a = signed_area(vertices);
-    let c = centroid(vertices)?;
+    let o = vertex_mean(vertices);
+    let c = centroid(vertices)? - o;
     let mut j = 0.0;
     for i in 0..n {
-        let (p, q) = (vertices[i], vertices[(i + 1) % n]);
+        let (p, q) = (vertices[i] - o, vertices[(i + 1) % n] - o);
         let cr = p.cross(q);
         j += cr * (p.x * p.x + p.x * q.x + q.x * q.x + p.y * p.y + p.y * q.y + q.y * q.y);
     }
     j /= 12.0;
-    // Parallel-axis theorem: J_origin = J_centroid + A·|c|².
+    // Parallel-axis theorem about the vertex mean o: J_o = J_centroid + A·|c − o|².
     Some(j - a * c.dot(c))
 }
 

@@ -62,3 +62,25 @@ proptest! {
         prop_assert!((fb.worst.unwrap() - dx.hypot(dy)).abs() < 1e-12);
     }
 }
+
+/// The case proptest found (shrunk) when the area formulas summed about the world origin: a
+/// 1 cm triangle 1.3 m away lost its second moment to cancellation (relative error above 1e-9).
+#[test]
+fn inertia_of_a_small_polygon_far_from_the_origin() {
+    let q = Pose::new(-0.9310750434564319, 0.9391671364322041, -5.783992365423046);
+    let poly: Vec<Vec2> =
+        (0..3).map(|k| Vec2::new(0.01, 0.0).rotated(2.0 * std::f64::consts::PI * k as f64 / 3.0)).collect();
+    let moved: Vec<Vec2> = poly.iter().map(|&v| q.to_world(v)).collect();
+    let j0 = polar_moment_about_centroid(&poly).unwrap();
+    let j1 = polar_moment_about_centroid(&moved).unwrap();
+    assert!((j0 - j1).abs() <= 1e-9 * j0.abs(), "{j0} against {j1}");
+    // An equilateral triangle of circumradius r: J = A·r²/4 with A = (3√3/4)·r² (side r√3:
+    // J = √3·side⁴/48).
+    let r2 = 0.01f64 * 0.01;
+    let exact = 0.75 * 3f64.sqrt() * r2 * r2 / 4.0;
+    assert!((j0 - exact).abs() <= 1e-12 * exact, "{j0} against {exact}");
+    // And far away, 1 km off: the moment keeps its digits.
+    let far: Vec<Vec2> = poly.iter().map(|&v| v + Vec2::new(1000.0, -700.0)).collect();
+    let jf = polar_moment_about_centroid(&far).unwrap();
+    assert!((jf - exact).abs() <= 1e-6 * exact, "{jf} against {exact}");
+}
