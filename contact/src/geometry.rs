@@ -299,9 +299,7 @@ pub fn distance_to_segment(a: Vec2, b: Vec2, p: Vec2) -> f64 {
 
 /// Signed area of a polygon (positive for counter-clockwise vertex order).
 pub fn signed_area(vertices: &[Vec2]) -> f64 {
-    let o = vertex_mean(vertices);
-    let n = vertices.len();
-    (0..n).map(|i| (vertices[i] - o).cross(vertices[(i + 1) % n] - o)).sum::<f64>() / 2.0
+    area_about(vertices, vertex_mean(vertices))
 }
 
 /// The mean of the vertices (zero for none): the reference point of the area formulas. They
@@ -316,36 +314,46 @@ fn vertex_mean(vertices: &[Vec2]) -> Vec2 {
     sum * (1.0 / vertices.len() as f64)
 }
 
+/// The polygon's edges `(p, q)` with both ends taken relative to `o`.
+fn edges_about(vertices: &[Vec2], o: Vec2) -> impl Iterator<Item = (Vec2, Vec2)> + '_ {
+    let n = vertices.len();
+    (0..n).map(move |i| (vertices[i] - o, vertices[(i + 1) % n] - o))
+}
+
+/// Signed area, summed about `o`.
+fn area_about(vertices: &[Vec2], o: Vec2) -> f64 {
+    edges_about(vertices, o).map(|(p, q)| p.cross(q)).sum::<f64>() / 2.0
+}
+
+/// The centroid relative to `o`, for a polygon of signed area `a` (non-zero).
+fn centroid_about(vertices: &[Vec2], o: Vec2, a: f64) -> Vec2 {
+    let c = edges_about(vertices, o).fold(Vec2::ZERO, |c, (p, q)| c + (p + q) * p.cross(q));
+    c * (1.0 / (6.0 * a))
+}
+
 /// Area centroid of a simple polygon with non-zero area (`None` for zero area).
 pub fn centroid(vertices: &[Vec2]) -> Option<Vec2> {
-    let n = vertices.len();
-    let a = signed_area(vertices);
+    let o = vertex_mean(vertices);
+    let a = area_about(vertices, o);
     if a.abs() < 1e-300 {
         return None;
     }
-    let o = vertex_mean(vertices);
-    let mut c = Vec2::ZERO;
-    for i in 0..n {
-        let (p, q) = (vertices[i] - o, vertices[(i + 1) % n] - o);
-        c += (p + q) * p.cross(q);
-    }
-    Some(o + c * (1.0 / (6.0 * a)))
+    Some(o + centroid_about(vertices, o, a))
 }
 
 /// Polar second moment of area `∫(x² + y²) dA` of a simple counter-clockwise polygon about
 /// its centroid (m⁴). Multiply by the density `m / area` for the moment of inertia.
 pub fn polar_moment_about_centroid(vertices: &[Vec2]) -> Option<f64> {
-    let n = vertices.len();
-    let a = signed_area(vertices);
     let o = vertex_mean(vertices);
-    let c = centroid(vertices)? - o;
-    let mut j = 0.0;
-    for i in 0..n {
-        let (p, q) = (vertices[i] - o, vertices[(i + 1) % n] - o);
-        let cr = p.cross(q);
-        j += cr * (p.x * p.x + p.x * q.x + q.x * q.x + p.y * p.y + p.y * q.y + q.y * q.y);
+    let a = area_about(vertices, o);
+    if a.abs() < 1e-300 {
+        return None;
     }
-    j /= 12.0;
+    let c = centroid_about(vertices, o, a);
+    let j = edges_about(vertices, o)
+        .map(|(p, q)| p.cross(q) * (p.x * p.x + p.x * q.x + q.x * q.x + p.y * p.y + p.y * q.y + q.y * q.y))
+        .sum::<f64>()
+        / 12.0;
     // Parallel-axis theorem about the vertex mean o: J_o = J_centroid + A·|c − o|².
     Some(j - a * c.dot(c))
 }

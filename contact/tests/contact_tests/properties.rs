@@ -13,6 +13,11 @@ fn point() -> impl Strategy<Value = Vec2> {
     (-1.0..1.0f64, -1.0..1.0f64).prop_map(|(x, y)| Vec2::new(x, y))
 }
 
+/// A regular `n`-gon of circumradius `r` about the origin, counter-clockwise.
+fn regular_polygon(n: usize, r: f64) -> Vec<Vec2> {
+    (0..n).map(|k| Vec2::new(r, 0.0).rotated(2.0 * std::f64::consts::PI * k as f64 / n as f64)).collect()
+}
+
 proptest! {
     #[test]
     fn body_world_round_trip(q in pose(), p in point()) {
@@ -31,9 +36,7 @@ proptest! {
     #[test]
     fn inertia_is_invariant_under_rigid_motion(q in pose(), n in 3usize..9, r in 0.01..0.5f64) {
         // A regular n-gon, moved rigidly: the moment about the centroid does not change.
-        let poly: Vec<Vec2> = (0..n)
-            .map(|k| Vec2::new(r, 0.0).rotated(2.0 * std::f64::consts::PI * k as f64 / n as f64))
-            .collect();
+        let poly = regular_polygon(n, r);
         let moved: Vec<Vec2> = poly.iter().map(|&v| q.to_world(v)).collect();
         let j0 = polar_moment_about_centroid(&poly).unwrap();
         let j1 = polar_moment_about_centroid(&moved).unwrap();
@@ -68,8 +71,7 @@ proptest! {
 #[test]
 fn inertia_of_a_small_polygon_far_from_the_origin() {
     let q = Pose::new(-0.9310750434564319, 0.9391671364322041, -5.783992365423046);
-    let poly: Vec<Vec2> =
-        (0..3).map(|k| Vec2::new(0.01, 0.0).rotated(2.0 * std::f64::consts::PI * k as f64 / 3.0)).collect();
+    let poly = regular_polygon(3, 0.01);
     let moved: Vec<Vec2> = poly.iter().map(|&v| q.to_world(v)).collect();
     let j0 = polar_moment_about_centroid(&poly).unwrap();
     let j1 = polar_moment_about_centroid(&moved).unwrap();
