@@ -1,5 +1,4 @@
 //! Helpers shared by the `io_*` tests.
-#![allow(dead_code)]
 
 use mico_dsl::io::{read_mps, read_mps_file, write_mps};
 use mico_dsl::{lower, LowerOptions, Model, QuadExpr, StandardForm};

@@ -2,7 +2,6 @@
 //! (in the style of MathOptInterface's bridge tests, which compare a bridged model with an
 //! expected model written as text), point extension for McCormick lowerings, and seeded
 //! proptest configurations.
-#![allow(dead_code)]
 
 use mico_dsl::standard_form::{ColumnOrigin, Factor, Row, StandardForm};
 use mico_dsl::GroupKind;
