@@ -31,7 +31,10 @@ pub struct HighsSettings {
     pub smallest_cut_scale: f64,
     /// Largest number of outer-approximation rounds (solve, add cuts at the incumbent, solve).
     pub max_oa_rounds: usize,
-    /// Send a continuous QP to HiGHS's own QP solver rather than linearising it.
+    /// Send a continuous QP (and, in the outer approximation of a MIQP, each fixed-integer QP)
+    /// to HiGHS's own QP solver rather than linearising it. HiGHS's active-set solver is capped
+    /// at 10 iterations per row and column; a continuous QP it leaves unsolved is then
+    /// linearised after all, and the report's notes say so.
     pub native_qp: bool,
 }
 

@@ -4,7 +4,7 @@
 //! | standard form | what HiGHS solves | bound reported |
 //! | --- | --- | --- |
 //! | linear objective (LP or MILP) | the model itself | LP optimum / MIP dual bound |
-//! | quadratic objective, no integer column, [`HighsSettings::native_qp`] | HiGHS's QP solver | QP optimum |
+//! | quadratic objective, no integer column, [`HighsSettings::native_qp`] | HiGHS's QP solver, capped at 10 iterations per row and column; the outer approximation below if it stops without an optimum | QP optimum |
 //! | quadratic objective otherwise | a MILP (or LP) with tangent cuts, refined (module `oa`) | best MILP dual bound over the rounds |
 //!
 //! The model is built through good_lp (module `milp`); HiGHS is then driven through its C API
@@ -76,7 +76,7 @@ impl Backend for HighsBackend {
         } else if !form.objective.is_quadratic() {
             solve_direct(&mut session, false)?
         } else if !form.is_mip() && opts.highs.native_qp {
-            solve_direct(&mut session, true)?
+            solve_continuous_qp(&mut session)?
         } else {
             oa::solve(&mut session)?
         };
@@ -290,6 +290,8 @@ impl<'a> Session<'a> {
         highs.set_option("threads", threads)?;
         highs.set_option("primal_feasibility_tolerance", self.feas_tol)?;
         highs.set_option("time_limit", self.time_left().map_or(f64::INFINITY, |t| t.max(0.0)))?;
+        // Only HiGHS's QP solver reads it (an LP or MIP run ignores it).
+        highs.set_option("qp_iteration_limit", qp_iteration_limit(self.form))?;
         if mip {
             highs.set_option("mip_feasibility_tolerance", self.feas_tol)?;
             highs.set_option("mip_rel_gap", rel_gap)?;
@@ -489,6 +491,37 @@ pub(crate) fn clean_point(form: &StandardForm, raw: &[f64], tol: f64) -> Vec<f64
         .collect()
 }
 
+/// Iterations per row and column that HiGHS's active-set QP solver may take on one QP before
+/// it is stopped. A fixed-integer QP of the 2-finger block lift (448 columns, 1058 rows) takes
+/// 678 iterations (0.45 per row and column); the same model with its binaries relaxed made
+/// HiGHS 1.16 fail "due to degeneracy" after about 800 iterations, or run past 60 s, where
+/// Clarabel and the outer approximation each solve it in a fraction of a second.
+const QP_ITERATIONS_PER_DIMENSION: usize = 10;
+
+/// The cap on HiGHS's QP iterations for one QP of `form` ([`QP_ITERATIONS_PER_DIMENSION`] per
+/// row and column, at least 1000).
+fn qp_iteration_limit(form: &StandardForm) -> i32 {
+    let limit = QP_ITERATIONS_PER_DIMENSION.saturating_mul(form.num_cols() + form.rows.len()).max(1000);
+    i32::try_from(limit).unwrap_or(i32::MAX)
+}
+
+/// A continuous QP: HiGHS's QP solver, and when it stops without an optimum (its iteration cap
+/// or a numerical failure, both seen with HiGHS 1.16 on relaxed contact models) the outer
+/// approximation on LPs with the time left. The report's notes say which solved it.
+fn solve_continuous_qp(session: &mut Session<'_>) -> Result<SolveReport, BackendError> {
+    let direct = solve_direct(session, true)?;
+    if direct.status != Status::NumericalError || session.time_up() {
+        session.notes.push("continuous QP: solved by HiGHS's QP solver (bound = QP optimum)".into());
+        return Ok(direct);
+    }
+    session.notes.extend(direct.notes);
+    session.notes.push(
+        "HiGHS's QP solver stopped without an optimum: solved instead by the outer approximation (tangent cuts, LPs)"
+            .into(),
+    );
+    oa::solve(session)
+}
+
 /// A linear objective (LP or MILP) or, with `qp`, a continuous QP on HiGHS's QP solver: one run.
 fn solve_direct(session: &mut Session<'_>, qp: bool) -> Result<SolveReport, BackendError> {
     let form = session.form;
@@ -496,7 +529,6 @@ fn solve_direct(session: &mut Session<'_>, qp: bool) -> Result<SolveReport, Back
     let mut built = build(form, ObjectiveSpec::Linear, false)?;
     if qp {
         built.highs.pass_hessian(&form.objective.hessian)?;
-        session.notes.push("continuous QP: solved by HiGHS's QP solver (bound = QP optimum)".into());
     }
     if session.time_up() {
         return Ok(SolveReport::empty(NAME, Status::TimeLimit));

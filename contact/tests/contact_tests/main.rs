@@ -15,6 +15,7 @@ mod plan_problem_set;
 mod priorities;
 mod properties;
 mod reach;
+mod relaxation;
 mod render;
 mod scenes;
 mod schema;
