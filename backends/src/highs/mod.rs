@@ -509,9 +509,9 @@ fn qp_iteration_limit(form: &StandardForm) -> i32 {
 /// or a numerical failure, both seen with HiGHS 1.16 on relaxed contact models) the outer
 /// approximation on LPs with the time left. The report's notes say which solved it.
 fn solve_continuous_qp(session: &mut Session<'_>) -> Result<SolveReport, BackendError> {
+    session.notes.push("continuous QP: HiGHS's QP solver (bound = QP optimum)".into());
     let direct = solve_direct(session, true)?;
     if direct.status != Status::NumericalError || session.time_up() {
-        session.notes.push("continuous QP: solved by HiGHS's QP solver (bound = QP optimum)".into());
         return Ok(direct);
     }
     session.notes.extend(direct.notes);
