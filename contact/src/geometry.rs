@@ -325,31 +325,27 @@ fn area_about(vertices: &[Vec2], o: Vec2) -> f64 {
     edges_about(vertices, o).map(|(p, q)| p.cross(q)).sum::<f64>() / 2.0
 }
 
-/// The centroid relative to `o`, for a polygon of signed area `a` (non-zero).
-fn centroid_about(vertices: &[Vec2], o: Vec2, a: f64) -> Vec2 {
-    let c = edges_about(vertices, o).fold(Vec2::ZERO, |c, (p, q)| c + (p + q) * p.cross(q));
-    c * (1.0 / (6.0 * a))
-}
-
-/// Area centroid of a simple polygon with non-zero area (`None` for zero area).
-pub fn centroid(vertices: &[Vec2]) -> Option<Vec2> {
+/// The vertex mean `o`, the signed area `a` and the centroid relative to `o`, all summed about
+/// `o` (`None` for zero area).
+fn area_and_centroid_about_mean(vertices: &[Vec2]) -> Option<(Vec2, f64, Vec2)> {
     let o = vertex_mean(vertices);
     let a = area_about(vertices, o);
     if a.abs() < 1e-300 {
         return None;
     }
-    Some(o + centroid_about(vertices, o, a))
+    let c = edges_about(vertices, o).fold(Vec2::ZERO, |c, (p, q)| c + (p + q) * p.cross(q));
+    Some((o, a, c * (1.0 / (6.0 * a))))
+}
+
+/// Area centroid of a simple polygon with non-zero area (`None` for zero area).
+pub fn centroid(vertices: &[Vec2]) -> Option<Vec2> {
+    area_and_centroid_about_mean(vertices).map(|(o, _, c)| o + c)
 }
 
 /// Polar second moment of area `∫(x² + y²) dA` of a simple counter-clockwise polygon about
 /// its centroid (m⁴). Multiply by the density `m / area` for the moment of inertia.
 pub fn polar_moment_about_centroid(vertices: &[Vec2]) -> Option<f64> {
-    let o = vertex_mean(vertices);
-    let a = area_about(vertices, o);
-    if a.abs() < 1e-300 {
-        return None;
-    }
-    let c = centroid_about(vertices, o, a);
+    let (o, a, c) = area_and_centroid_about_mean(vertices)?;
     let j = edges_about(vertices, o)
         .map(|(p, q)| p.cross(q) * (p.x * p.x + p.x * q.x + q.x * q.x + p.y * p.y + p.y * q.y + q.y * q.y))
         .sum::<f64>()
