@@ -82,12 +82,12 @@ impl BackendKind {
     }
 
     /// True when the backend relaxes on/off squares ([`mico_dsl::QuadExpr::add_square_on`]) by
-    /// their perspective (HiGHS's perspective tangent cuts); `bnb`'s QP relaxations keep the
-    /// plain square.
+    /// their perspective: HiGHS by perspective tangent cuts, `bnb` by perspective cones (with its
+    /// default [`BnbSettings::perspective`]).
     pub fn uses_perspective(self) -> bool {
         match self {
             BackendKind::Highs => true,
-            BackendKind::Bnb => false,
+            BackendKind::Bnb => true,
         }
     }
 

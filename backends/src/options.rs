@@ -83,6 +83,10 @@ pub struct BnbSettings {
     pub log_every_nodes: u64,
     /// Log a line at least this often (when verbose).
     pub log_every_seconds: f64,
+    /// Move every on/off square of the objective (`SquareTerm::on`, with a binary switch) into
+    /// a perspective cone `s² ≤ t·z` (see the backend's documentation): the same optimum, a
+    /// tighter relaxation.
+    pub perspective: bool,
 }
 
 impl Default for BnbSettings {
@@ -95,6 +99,7 @@ impl Default for BnbSettings {
             integrality_tol: 1e-6,
             log_every_nodes: 100,
             log_every_seconds: 1.0,
+            perspective: true,
         }
     }
 }

@@ -44,8 +44,9 @@ pub struct ModelArgs {
     #[arg(long, default_value = "on", value_parser = parse_on_off, action = clap::ArgAction::Set)]
     pub force_hull: bool,
     /// Force term of the cost: `total` (each finger's `‖λ‖²`, as in the paper), `facet`
-    /// (`Σ_f ‖λ_f‖²`, on/off squares of the contact binaries; equal at integer points, and HiGHS
-    /// relaxes them by their perspective) or `auto` (`facet` on HiGHS, `total` on `bnb`).
+    /// (`Σ_f ‖λ_f‖²`, on/off squares of the contact binaries; equal at integer points, and both
+    /// backends relax them by their perspective: HiGHS by tangent cuts, `bnb` by cones) or
+    /// `auto` (`facet` on every backend that uses the perspective, which both do).
     #[arg(long, default_value_t = ForceCost::default())]
     pub force_cost: ForceCost,
     /// Reach bounds: finger positions within the free space at each step, contact parameters

@@ -40,6 +40,13 @@
 //!
 //! Finally the bound is lowered by `8 ε Σ|terms|` to cover the rounding of the sums.
 //!
+//! **Cone blocks.** A perspective block `b_c − A_c x ∈ K` (K a second-order cone, see
+//! [`super::perspective`]) with a multiplier `y ∈ K` (K is self-dual) gives
+//! `yᵀ(A_c x − b_c) ≤ 0` at every feasible point: a linear term exactly like a row side's, so it
+//! adds `A_cᵀy` to `r` and `yᵀb_c` to the sum of the right-hand sides. Clarabel's `y` is moved
+//! into the cone first (`y₀ ← max(y₀, ‖y₁..‖)`; any point of the cone is valid). The Farkas check
+//! sums the blocks the same way.
+//!
 //! # Infeasibility
 //!
 //! A Farkas certificate is multipliers `z` (same signs) with, for the summed inequality
@@ -49,6 +56,30 @@
 
 use super::problem::Problem;
 use super::relaxation::RowSide;
+
+/// Multipliers of the perspective cone blocks (three per term) and the right-hand sides the
+/// solve used; empty slices when the problem has no blocks.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct ConeDuals<'a> {
+    /// Clarabel's multipliers, three per block.
+    pub y: &'a [f64],
+    /// The blocks' right-hand sides, three per block.
+    pub rhs: &'a [f64],
+}
+
+/// Block `k`'s multiplier moved into the second-order cone (`y₀ ≥ ‖(y₁, y₂)‖`), or `None` when
+/// the duals do not match the problem's blocks (the blocks are then left out, i.e. `y = 0`).
+fn cone_multiplier(p: &Problem, cones: &ConeDuals<'_>, k: usize) -> Option<[f64; 3]> {
+    let m = 3 * p.perspective.terms.len();
+    if cones.y.len() != m || cones.rhs.len() != m {
+        return None;
+    }
+    let y = &cones.y[3 * k..3 * k + 3];
+    if y.iter().any(|v| !v.is_finite()) {
+        return None;
+    }
+    Some([y[0].max(y[1].hypot(y[2])), y[1], y[2]])
+}
 
 /// Relative residual below which a column with an infinite needed bound is accepted: `|r_j| ≤
 /// RESIDUAL_TOL · max(1, |q_j| + |(Px̂)_j| + Σ_k |z_k a_kj|)` (the magnitude of the terms that
@@ -85,7 +116,7 @@ struct Residual {
     mag: f64,
 }
 
-fn residual(p: &Problem, sides: &[RowSide], xh: &[f64], z: &[f64]) -> Residual {
+fn residual(p: &Problem, sides: &[RowSide], cones: &ConeDuals<'_>, xh: &[f64], z: &[f64]) -> Residual {
     let mut r = vec![0.0; p.n];
     p.hess_mul(xh, &mut r);
     let quad: f64 = r.iter().zip(xh).map(|(a, b)| a * b).sum();
@@ -108,6 +139,18 @@ fn residual(p: &Problem, sides: &[RowSide], xh: &[f64], z: &[f64]) -> Residual {
         }
         bz += w * s.rhs;
         mag += (w * s.rhs).abs();
+    }
+    for (k, term) in p.perspective.terms.iter().enumerate() {
+        let Some(y) = cone_multiplier(p, cones, k) else { continue };
+        for (i, (coeffs, _)) in term.cone_rows().iter().enumerate() {
+            let (w, rhs) = (y[i], cones.rhs[3 * k + i]);
+            for &(j, a) in coeffs {
+                r[j] += w * a;
+                rabs[j] += (w * a).abs();
+            }
+            bz += w * rhs;
+            mag += (w * rhs).abs();
+        }
     }
     Residual { r, rabs, quad, bz, mag }
 }
@@ -185,7 +228,15 @@ fn zero_residuals(p: &Problem, u: &[usize], r: &[f64], xh: &mut [f64]) -> bool {
 
 /// The weak-duality bound of the module documentation over the box `lb ≤ x ≤ ub`.
 /// `x` is any point (clipped into the box), `z` one multiplier per side.
-pub(crate) fn dual_bound(p: &Problem, sides: &[RowSide], x: &[f64], z: &[f64], lb: &[f64], ub: &[f64]) -> DualBound {
+pub(crate) fn dual_bound(
+    p: &Problem,
+    sides: &[RowSide],
+    cones: &ConeDuals<'_>,
+    x: &[f64],
+    z: &[f64],
+    lb: &[f64],
+    ub: &[f64],
+) -> DualBound {
     let unavailable = DualBound { value: f64::NEG_INFINITY, tolerated: 0 };
     if z.len() != sides.len() || x.len() != p.n || z.iter().any(|v| !v.is_finite()) {
         return unavailable;
@@ -196,7 +247,7 @@ pub(crate) fn dual_bound(p: &Problem, sides: &[RowSide], x: &[f64], z: &[f64], l
             v.max(lb[j]).min(ub[j])
         })
         .collect();
-    let mut res = residual(p, sides, &xh, z);
+    let mut res = residual(p, sides, cones, &xh, z);
     // columns whose residual was zeroed (what is left is rounding, not a tolerance)
     let mut corrected = vec![false; p.n];
     // columns with an infinite needed side and curvature: move x̂ to zero their residuals
@@ -209,7 +260,7 @@ pub(crate) fn dual_bound(p: &Problem, sides: &[RowSide], x: &[f64], z: &[f64], l
         }
         let u: Vec<usize> = (0..p.n).filter(|&j| needs_infinite(res.r[j], lb[j], ub[j]) && diag[j] > 0.0).collect();
         if zero_residuals(p, &u, &res.r, &mut xh) {
-            res = residual(p, sides, &xh, z);
+            res = residual(p, sides, cones, &xh, z);
             for &j in &u {
                 corrected[j] = true;
             }
@@ -253,11 +304,21 @@ pub(crate) fn dual_bound(p: &Problem, sides: &[RowSide], x: &[f64], z: &[f64], l
 
 /// True when `z` proves that no point of the box satisfies the rows (see the module
 /// documentation): `min_box wᵀx > β` with a relative margin of `1e-9`.
-pub(crate) fn farkas_holds(p: &Problem, sides: &[RowSide], z: &[f64], lb: &[f64], ub: &[f64]) -> bool {
+pub(crate) fn farkas_holds(
+    p: &Problem,
+    sides: &[RowSide],
+    cones: &ConeDuals<'_>,
+    z: &[f64],
+    lb: &[f64],
+    ub: &[f64],
+) -> bool {
     if z.len() != sides.len() || z.iter().any(|v| !v.is_finite()) {
         return false;
     }
+    let ys: Vec<[f64; 3]> = (0..p.perspective.terms.len()).filter_map(|k| cone_multiplier(p, cones, k)).collect();
+    let ys = if ys.len() == p.perspective.terms.len() { ys } else { Vec::new() };
     let zmax = sides.iter().zip(z).fold(0.0f64, |m, (s, &v)| m.max(clamp(s, v).abs()));
+    let zmax = ys.iter().flatten().fold(zmax, |m, v| m.max(v.abs()));
     if zmax == 0.0 {
         return false;
     }
@@ -275,6 +336,16 @@ pub(crate) fn farkas_holds(p: &Problem, sides: &[RowSide], z: &[f64], lb: &[f64]
         }
         beta += c * s.rhs;
         mag += (c * s.rhs).abs();
+    }
+    for ((k, term), y) in p.perspective.terms.iter().enumerate().zip(&ys) {
+        for (i, (coeffs, _)) in term.cone_rows().iter().enumerate() {
+            let c = y[i] / zmax;
+            for &(j, a) in coeffs {
+                w[j] += c * a;
+            }
+            beta += c * cones.rhs[3 * k + i];
+            mag += (c * cones.rhs[3 * k + i]).abs();
+        }
     }
     let mut min_wx = 0.0;
     for j in 0..p.n {
@@ -358,6 +429,7 @@ mod tests {
             col_groups: vec![vec![], vec![]],
             priority: vec![],
             q_scale: 4.0,
+            perspective: Default::default(),
         };
         let sides = vec![RowSide { row: 0, sign: -1.0, rhs: 1.0, eq: false }];
         (p, sides)
@@ -367,7 +439,7 @@ mod tests {
     fn exact_multipliers_give_the_optimum() {
         // optimum x = (1, 0), f = 1; the row is inactive there (z = 0)
         let (p, sides) = one_row_problem();
-        let b = dual_bound(&p, &sides, &[1.0, 0.0], &[0.0], &p.lb, &p.ub);
+        let b = dual_bound(&p, &sides, &ConeDuals::default(), &[1.0, 0.0], &[0.0], &p.lb, &p.ub);
         assert!((b.value - 1.0).abs() < 1e-12, "{b:?}");
     }
 
@@ -375,7 +447,7 @@ mod tests {
     fn any_point_and_multiplier_give_a_lower_bound() {
         let (p, sides) = one_row_problem();
         for &(x0, x1, z) in &[(0.0, 0.0, 0.0), (0.3, 0.9, 2.0), (5.0, -3.0, 0.7), (1.0, 0.0, -4.0)] {
-            let b = dual_bound(&p, &sides, &[x0, x1], &[z], &p.lb, &p.ub);
+            let b = dual_bound(&p, &sides, &ConeDuals::default(), &[x0, x1], &[z], &p.lb, &p.ub);
             assert!(b.value <= 1.0 + 1e-12, "{x0} {x1} {z}: {b:?}");
         }
     }
@@ -386,10 +458,13 @@ mod tests {
         p.ub[1] = f64::INFINITY;
         let ub = p.ub.clone();
         // r_1 = 1 > 0 uses the finite lower bound: still available
-        assert!(dual_bound(&p, &sides, &[1.0, 0.0], &[0.0], &p.lb, &ub).value.is_finite());
+        assert!(dual_bound(&p, &sides, &ConeDuals::default(), &[1.0, 0.0], &[0.0], &p.lb, &ub).value.is_finite());
         p.q[1] = -1.0;
         // r_1 = -1 < 0 needs the infinite upper bound
-        assert_eq!(dual_bound(&p, &sides, &[1.0, 0.0], &[0.0], &p.lb, &ub).value, f64::NEG_INFINITY);
+        assert_eq!(
+            dual_bound(&p, &sides, &ConeDuals::default(), &[1.0, 0.0], &[0.0], &p.lb, &ub).value,
+            f64::NEG_INFINITY
+        );
     }
 
     #[test]
@@ -402,7 +477,7 @@ mod tests {
         p.lb[1] = f64::NEG_INFINITY;
         p.ub[1] = f64::INFINITY;
         // from a point whose x1 residual is far from zero
-        let b = dual_bound(&p, &[], &[1.0, 3.0], &[], &p.lb, &p.ub);
+        let b = dual_bound(&p, &[], &ConeDuals::default(), &[1.0, 3.0], &[], &p.lb, &p.ub);
         assert!((b.value - 0.75).abs() < 1e-12 && b.value <= 0.75 && b.tolerated == 0, "{b:?}");
     }
 
@@ -412,7 +487,7 @@ mod tests {
         // x0 + x1 >= 3 cannot hold in [0,1]^2
         let mut sides3 = sides.clone();
         sides3[0].rhs = 3.0;
-        assert!(farkas_holds(&p, &sides3, &[1.0], &p.lb, &p.ub));
-        assert!(!farkas_holds(&p, &sides, &[1.0], &p.lb, &p.ub));
+        assert!(farkas_holds(&p, &sides3, &ConeDuals::default(), &[1.0], &p.lb, &p.ub));
+        assert!(!farkas_holds(&p, &sides, &ConeDuals::default(), &[1.0], &p.lb, &p.ub));
     }
 }

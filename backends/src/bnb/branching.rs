@@ -404,6 +404,7 @@ mod tests {
             col_groups,
             priority: vec![],
             q_scale: 1.0,
+            perspective: Default::default(),
         }
     }
 

@@ -12,7 +12,7 @@
 //! | `DualInfeasible` (almost or not) | at the root, the search checks the ray and looks for a feasible point (unboundedness); elsewhere treated like a failed solve |
 //! | stopped by the time limit | returned to the tree unevaluated |
 
-use super::bound::{dual_bound, farkas_holds, ray_holds};
+use super::bound::{dual_bound, farkas_holds, ray_holds, ConeDuals};
 use super::branching::{choose, ChildEval, ChildSpec, NodeView, Observation, Pseudocosts};
 use super::presolve::Propagator;
 use super::problem::Problem;
@@ -235,7 +235,8 @@ impl Worker {
         let sides = self.relax.sides();
         let bounded = |worker: &mut Worker, usable: bool| {
             let sides = worker.relax.sides();
-            let db = dual_bound(p, sides, &sol.x, &sol.z, lb, ub);
+            let cones = ConeDuals { y: &sol.y, rhs: &sol.cone_rhs };
+            let db = dual_bound(p, sides, &cones, &sol.x, &sol.z, lb, ub);
             worker.stats.tolerated += db.tolerated as u64;
             if db.value == f64::NEG_INFINITY {
                 worker.stats.unavailable += 1;
@@ -252,7 +253,8 @@ impl Worker {
             QpStatus::Stopped => BoxResult::Stopped,
             QpStatus::Solved | QpStatus::AlmostSolved => bounded(self, true),
             QpStatus::PrimalInfeasible { almost } => {
-                let confirmed = farkas_holds(p, sides, &sol.z, lb, ub);
+                let cones = ConeDuals { y: &sol.y, rhs: &sol.cone_rhs };
+                let confirmed = farkas_holds(p, sides, &cones, &sol.z, lb, ub);
                 if confirmed {
                     BoxResult::Infeasible
                 } else if !almost {

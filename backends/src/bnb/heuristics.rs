@@ -239,6 +239,7 @@ mod tests {
             col_groups: vec![vec![]; n],
             priority,
             q_scale: 1.0,
+            perspective: Default::default(),
         }
     }
 

@@ -4,6 +4,7 @@
 //! ```text
 //! StandardForm ─► Problem (validated; integer bounds rounded)          problem.rs
 //!              ─► root propagation (rows, exactly-one groups)          presolve.rs
+//!              ─► on/off squares into perspective cones                perspective.rs
 //!              ─► Search: select a batch of nodes                      search.rs, tree.rs
 //!                   └► per worker: path → propagation → Clarabel QP    evaluate.rs, relaxation.rs
 //!                      → valid dual bound → heuristics → branching     bound.rs, heuristics.rs, branching.rs
@@ -53,6 +54,13 @@
 //!   10 s limit) it solved 13 against 10 for most-fractional and SOS1-group branching, with a
 //!   shifted geometric mean of 0.28 s against 0.8–0.9 s; on weak big-M formulations
 //!   most-fractional and group branching can need 100× more nodes.
+//! - **Perspective cones** ([`crate::BnbSettings::perspective`], on by default): each on/off
+//!   square `w·s²` of a binary `z` becomes `w·t` with `s² ≤ t·z`, a rotated second-order cone
+//!   in the node QP (Clarabel solves it as a conic program), so a fractional `z` pays `s²/z`.
+//!   On the planner's 2-finger rotation the root bound rises from −1143.8 to −1130.5 (the
+//!   optimum is −1130.24; HiGHS's MILP root with its perspective tangent cuts: −1134.3), and
+//!   the 2-finger block lift is decided at the root (1 node instead of 10). Over the problem
+//!   set the decided scenes took 21.0 s in all against 27.7 s without (BENCHMARKS.md).
 //! - **Node selection default: depth-first until an incumbent, then best-bound with plunging.**
 //!   On the same 15 instances plain best-bound is as fast (0.279 s against 0.278 s geometric
 //!   mean). On 5 harder instances stopped at 10 s the plunging search held the better
@@ -82,6 +90,7 @@ mod evaluate;
 mod heuristics;
 mod log;
 mod parallel;
+mod perspective;
 mod presolve;
 mod problem;
 mod relaxation;
@@ -143,7 +152,7 @@ pub fn solve_with_mode(
             expected: "a number in (0, 0.5)",
         });
     }
-    let p = match build_problem(form, int_tol)? {
+    let mut p = match build_problem(form, int_tol)? {
         Ok(p) => p,
         Err(why) => {
             let mut r = SolveReport::infeasible_by_presolve("bnb", why);
@@ -167,18 +176,22 @@ pub fn solve_with_mode(
         r.seconds = start.elapsed().as_secs_f64();
         return Ok(r);
     }
+    if opts.bnb.perspective {
+        p = perspective::apply(p, form, &mut lb, &mut ub);
+    }
     let sign = match form.sense {
         Sense::Minimize => 1.0,
         Sense::Maximize => -1.0,
     };
     if opts.verbose {
         eprintln!(
-            "bnb: {} columns ({} integer), {} rows, {} SOS1 groups, {} objective, {} thread(s)",
-            p.n,
+            "bnb: {} columns ({} integer), {} rows, {} SOS1 groups, {} objective, {} perspective cones, {} thread(s)",
+            p.perspective.form_cols,
             p.int_cols.len(),
             p.rows.len(),
             p.groups.len(),
-            if p.is_quadratic() { "quadratic" } else { "linear" },
+            if p.is_quadratic() || !p.perspective.is_empty() { "quadratic" } else { "linear" },
+            p.perspective.terms.len(),
             opts.threads
         );
     }
@@ -197,11 +210,7 @@ pub fn solve_with_mode(
         }
         End::Unbounded(true) => {
             // unbounded iff feasible: look for any feasible point
-            let mut p0 = p.clone();
-            p0.q.iter_mut().for_each(|v| *v = 0.0);
-            p0.hess.clear();
-            p0.c0 = 0.0;
-            p0.q_scale = 1.0;
+            let p0 = p.without_objective();
             let mut o2 = opts.clone();
             o2.start = None;
             o2.time_limit = opts.time_limit.map(|t| t.saturating_sub(start.elapsed()).max(Duration::from_millis(1)));
@@ -230,7 +239,9 @@ pub fn solve_with_mode(
             };
         }
         _ => {
-            if let Some(c) = res.incumbent {
+            if let Some(mut c) = res.incumbent {
+                // the perspective cones' epigraph columns are the backend's own
+                c.x.truncate(p.perspective.form_cols);
                 report.set_point(form, c.x);
             }
             if res.bound.is_finite() {
@@ -262,12 +273,13 @@ pub fn solve_with_mode(
 #[derive(Clone, Debug, PartialEq)]
 pub enum NodeStatus {
     /// A valid lower bound on the minimisation-form optimum over the box (`−inf` when the
-    /// bound was unavailable), and the relaxation's value at its (clipped) point when the solve
-    /// succeeded.
+    /// bound was unavailable), and the form's objective at the relaxation's (clipped) point when
+    /// the solve succeeded.
     Bounded {
         /// Valid lower bound.
         bound: f64,
-        /// Relaxation objective at the clipped point, when the solve succeeded.
+        /// The form's objective at the relaxation's clipped point, when the solve succeeded
+        /// (with perspective cones: each on/off square as its square, not as its cone's `t`).
         primal: Option<f64>,
     },
     /// Proven infeasible (by propagation or a certificate).
@@ -314,11 +326,28 @@ pub struct NodeRelaxation {
 }
 
 impl NodeRelaxation {
-    /// Builds the relaxation of `form` (one Clarabel solver, built at the first solve).
+    /// Builds the relaxation of `form` (one Clarabel solver, built at the first solve), with
+    /// every on/off square a plain square.
     pub fn new(form: &StandardForm) -> Result<Self, BackendError> {
+        Self::build(form, false)
+    }
+
+    /// Like [`NodeRelaxation::new`], with the on/off squares in perspective cones as the
+    /// backend has them by default ([`crate::BnbSettings::perspective`]; their ranges from the
+    /// form's own bounds). Boxes and points stay over the form's columns: the cones' epigraph
+    /// columns are internal.
+    pub fn with_perspective(form: &StandardForm) -> Result<Self, BackendError> {
+        Self::build(form, true)
+    }
+
+    fn build(form: &StandardForm, with_perspective: bool) -> Result<Self, BackendError> {
         let tol = SolveOptions::default();
-        let p = build_problem(form, tol.bnb.integrality_tol)?
+        let mut p = build_problem(form, tol.bnb.integrality_tol)?
             .map_err(|why| BackendError::Unsupported { backend: "bnb", detail: format!("infeasible form: {why}") })?;
+        if with_perspective {
+            let (mut lb, mut ub) = (p.lb.clone(), p.ub.clone());
+            p = perspective::apply(p, form, &mut lb, &mut ub);
+        }
         let template = Arc::new(Template::new(&p));
         let worker = Worker::new(&p, template, &p.lb, &p.ub, Stopper::new(None), tol.feasibility_tol);
         Ok(NodeRelaxation { p, worker })
@@ -331,7 +360,8 @@ impl NodeRelaxation {
 
     /// The form's column bounds (integer columns rounded inward).
     pub fn root_box(&self) -> (Vec<f64>, Vec<f64>) {
-        (self.p.lb.clone(), self.p.ub.clone())
+        let n = self.p.perspective.form_cols;
+        (self.p.lb[..n].to_vec(), self.p.ub[..n].to_vec())
     }
 
     /// Times the Clarabel solver was built so far.
@@ -339,9 +369,11 @@ impl NodeRelaxation {
         self.worker.relax.builds
     }
 
-    /// Propagates the box `lb ≤ x ≤ ub` and solves the node relaxation over it.
+    /// Propagates the box `lb ≤ x ≤ ub` (one bound per column of the form) and solves the node
+    /// relaxation over it.
     pub fn solve(&mut self, lb: &[f64], ub: &[f64]) -> Result<NodeResult, BackendError> {
-        if lb.len() != self.p.n || ub.len() != self.p.n {
+        let n = self.p.perspective.form_cols;
+        if lb.len() != n || ub.len() != n {
             return Err(BackendError::InvalidOption {
                 option: "box",
                 value: format!("{} / {} values", lb.len(), ub.len()),
@@ -350,6 +382,8 @@ impl NodeRelaxation {
         }
         let mut l = lb.to_vec();
         let mut u = ub.to_vec();
+        l.extend_from_slice(&self.p.lb[n..]);
+        u.extend_from_slice(&self.p.ub[n..]);
         if l.iter().zip(&u).any(|(a, b)| a > b) {
             return Ok(NodeResult { status: NodeStatus::Infeasible, x: None, iterations: 0 });
         }
@@ -359,8 +393,9 @@ impl NodeRelaxation {
             BoxResult::Infeasible => NodeResult { status: NodeStatus::Infeasible, x: None, iterations },
             BoxResult::Stopped => NodeResult { status: NodeStatus::Stopped, x: None, iterations },
             BoxResult::Unbounded(_) => NodeResult { status: NodeStatus::Unbounded, x: None, iterations },
-            BoxResult::Bounded { bound, x, usable } => {
+            BoxResult::Bounded { bound, mut x, usable } => {
                 let primal = usable.then(|| self.p.objective(&x));
+                x.truncate(n);
                 NodeResult { status: NodeStatus::Bounded { bound, primal }, x: usable.then_some(x), iterations }
             }
         })

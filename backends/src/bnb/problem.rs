@@ -2,6 +2,7 @@
 //! inward, free rows dropped, duplicate Hessian entries merged, and both a row-wise and a
 //! column-wise view of the constraint matrix (propagation needs both).
 
+use super::perspective::Perspective;
 use mico_dsl::group::GroupKind;
 use mico_dsl::StandardForm;
 use std::collections::BTreeMap;
@@ -67,6 +68,9 @@ pub(crate) struct Problem {
     pub priority: Vec<i32>,
     /// Largest `|q_j|`, at least 1 (scale for tolerances).
     pub q_scale: f64,
+    /// On/off squares moved into perspective cones, with their epigraph columns (the last
+    /// columns; see [`super::perspective`]); empty when none were.
+    pub perspective: Perspective,
 }
 
 /// Rounds an integer column's bounds inward, allowing `tol` of slack.
@@ -231,13 +235,26 @@ impl Problem {
             col_groups,
             priority,
             q_scale,
+            perspective: Perspective { terms: Vec::new(), form_cols: n },
         })
     }
 
-    /// Objective value (minimisation form, constant included).
+    /// The standard form's objective at `x` (minimisation form, constant included): the
+    /// perspective terms count as their squares, whatever the values of their `t` columns.
     pub fn objective(&self, x: &[f64]) -> f64 {
         let lin: f64 = self.q.iter().zip(x).map(|(c, v)| c * v).sum();
-        self.c0 + lin + 0.5 * self.quad(x)
+        self.c0 + lin + 0.5 * self.quad(x) + self.perspective.objective_correction(x)
+    }
+
+    /// The same problem with a zero objective (for a search for any feasible point).
+    pub fn without_objective(&self) -> Problem {
+        let mut p0 = self.clone();
+        p0.q.iter_mut().for_each(|v| *v = 0.0);
+        p0.hess.clear();
+        p0.c0 = 0.0;
+        p0.q_scale = 1.0;
+        p0.perspective.terms.iter_mut().for_each(|k| k.weight = 0.0);
+        p0
     }
 
     /// `xᵀPx`.

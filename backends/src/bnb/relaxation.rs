@@ -10,6 +10,7 @@
 //! lower sides  a_i x ≥ lb_i   −a_i         −lb_i     nonnegative
 //! column upper bounds          e_j          u_j      nonnegative
 //! column lower bounds         −e_j         −l_j      nonnegative
+//! perspective cones            see super::perspective           SOC(3) each
 //! ```
 //!
 //! with `P` the upper triangle of the Hessian in CSC form. Integer columns are relaxed to their
@@ -22,6 +23,7 @@
 //! A [`RelaxationMode::Rebuild`] mode builds a fresh solver for every solve instead; it exists to
 //! measure what the in-place update saves (see the crate's benches and the backend notes).
 
+use super::perspective::{cone_rhs, Perspective};
 use super::problem::Problem;
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
@@ -86,6 +88,10 @@ pub(crate) struct QpSolution {
     pub x: Vec<f64>,
     /// Multipliers of the model-row sides, in the order of [`Relaxation::sides`].
     pub z: Vec<f64>,
+    /// Multipliers of the perspective cone blocks, three per term.
+    pub y: Vec<f64>,
+    /// The cone blocks' right-hand sides this solve used (three per term).
+    pub cone_rhs: Vec<f64>,
     /// Interior-point iterations.
     pub iterations: u32,
 }
@@ -129,6 +135,10 @@ pub(crate) struct Template {
     n_eq: usize,
     /// For each column, `(side index, signed coefficient)`, sorted by side.
     col_sides: Vec<Vec<(usize, f64)>>,
+    /// For each column, `(cone row, coefficient)` over the perspective blocks' rows, sorted.
+    col_cones: Vec<Vec<(usize, f64)>>,
+    /// The perspective terms (their blocks' layout and right-hand sides).
+    perspective: Perspective,
 }
 
 impl Template {
@@ -171,7 +181,24 @@ impl Template {
             colptr[j + 1] += colptr[j];
         }
         let pm = CscMatrix::new(p.n, p.n, colptr, rowval, nzval);
-        Template { n: p.n, p: pm, q: p.q.clone(), sides, n_eq, col_sides }
+        let mut col_cones = vec![Vec::new(); p.n];
+        for (k, term) in p.perspective.terms.iter().enumerate() {
+            for (i, (coeffs, _)) in term.cone_rows().iter().enumerate() {
+                for &(j, a) in coeffs {
+                    col_cones[j].push((3 * k + i, a));
+                }
+            }
+        }
+        Template {
+            n: p.n,
+            p: pm,
+            q: p.q.clone(),
+            sides,
+            n_eq,
+            col_sides,
+            col_cones,
+            perspective: p.perspective.clone(),
+        }
     }
 }
 
@@ -197,6 +224,8 @@ pub(crate) struct Relaxation {
     /// Widest finite value seen per bound row (used when a node leaves a side infinite).
     wide: Vec<f64>,
     b: Vec<f64>,
+    /// The cone blocks' right-hand sides of the last [`Relaxation::fill_b`].
+    cone_b: Vec<f64>,
     solver: Option<DefaultSolver<f64>>,
     /// How the solver is reused.
     pub mode: RelaxationMode,
@@ -216,6 +245,7 @@ impl Relaxation {
             bound_rows: Vec::new(),
             wide: Vec::new(),
             b: Vec::new(),
+            cone_b: Vec::new(),
             solver: None,
             mode: RelaxationMode::UpdateInPlace,
             stopper,
@@ -289,7 +319,9 @@ impl Relaxation {
         let t = &self.template;
         let n = t.n;
         let n_sides = t.sides.len();
-        let mut m = n_sides + self.bound_rows.len();
+        let n_cone_rows = 3 * t.perspective.terms.len();
+        let cone_start = n_sides + self.bound_rows.len();
+        let mut m = cone_start + n_cone_rows;
         // bound-row index per (column, side)
         let mut row_of_ub = vec![usize::MAX; n];
         let mut row_of_lb = vec![usize::MAX; n];
@@ -323,6 +355,11 @@ impl Relaxation {
                     nzval.push(v);
                 }
             }
+            // cone rows come last
+            for &(r, v) in &t.col_cones[j] {
+                rowval.push(cone_start + r);
+                nzval.push(v);
+            }
             colptr.push(rowval.len());
         }
         let a = CscMatrix::new(m, n, colptr, rowval, nzval);
@@ -334,9 +371,11 @@ impl Relaxation {
         if t.n_eq > 0 {
             cones.push(SupportedConeT::ZeroConeT(t.n_eq));
         }
-        if m > t.n_eq {
-            cones.push(SupportedConeT::NonnegativeConeT(m - t.n_eq));
+        // `m` counts the dummy row of an empty layout as nonnegative
+        if m > t.n_eq + n_cone_rows {
+            cones.push(SupportedConeT::NonnegativeConeT(m - t.n_eq - n_cone_rows));
         }
+        cones.extend((0..t.perspective.terms.len()).map(|_| SupportedConeT::SecondOrderConeT(3)));
         let mut solver =
             DefaultSolver::new(&t.p, &t.q, &a, &b, &cones, settings()?).map_err(|e| format!("Clarabel setup: {e}"))?;
         let stop = self.stopper.clone();
@@ -362,6 +401,8 @@ impl Relaxation {
             };
             self.b.push(v);
         }
+        self.cone_b = cone_rhs(&t.perspective, ub);
+        self.b.extend_from_slice(&self.cone_b);
     }
 
     /// Solves the relaxation over the box `lb ≤ x ≤ ub`.
@@ -374,6 +415,8 @@ impl Relaxation {
                 status: QpStatus::Stopped,
                 x: vec![0.0; self.template.n],
                 z: vec![0.0; n_sides],
+                y: vec![0.0; self.cone_b.len()],
+                cone_rhs: self.cone_b.clone(),
                 iterations: 0,
             });
         }
@@ -402,6 +445,12 @@ impl Relaxation {
             _ => QpStatus::Failed,
         };
         let z = if sol.z.len() >= n_sides { sol.z[..n_sides].to_vec() } else { vec![0.0; n_sides] };
-        Ok(QpSolution { status, x: sol.x.clone(), z, iterations: sol.iterations })
+        let n_cone_rows = self.cone_b.len();
+        let y = if n_cone_rows > 0 && sol.z.len() >= n_cone_rows {
+            sol.z[sol.z.len() - n_cone_rows..].to_vec()
+        } else {
+            vec![0.0; n_cone_rows]
+        };
+        Ok(QpSolution { status, x: sol.x.clone(), z, y, cone_rhs: self.cone_b.clone(), iterations: sol.iterations })
     }
 }

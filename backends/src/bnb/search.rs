@@ -228,6 +228,12 @@ impl<'a> Search<'a> {
             return Ok(());
         };
         let p = self.p;
+        // a point of the form's columns: the perspective cones' columns follow from it
+        let start = if !p.perspective.is_empty() && start.len() == p.perspective.form_cols {
+            p.perspective.extend_point(&start, &p.ub)
+        } else {
+            start
+        };
         let note = if start.len() == p.n {
             let ints_ok = p.int_cols.iter().all(|&j| (start[j] - start[j].round()).abs() <= self.tol.int);
             if !ints_ok {

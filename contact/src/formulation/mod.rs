@@ -50,7 +50,9 @@ pub enum TorqueForm {
 #[serde(rename_all = "snake_case")]
 pub enum ForceCost {
     /// [`ForceCost::Facet`] for a backend that relaxes on/off squares by their perspective
-    /// (HiGHS), [`ForceCost::Total`] otherwise: the planner resolves it for its backend
+    /// (HiGHS's tangent cuts, `bnb`'s cones; see
+    /// [`mico_backends::BackendKind::uses_perspective`]), [`ForceCost::Total`] otherwise: the
+    /// planner resolves it for its backend
     /// ([`ForceCost::for_backend`]); [`formulate`] alone, knowing no backend, reads it as
     /// `Total`.
     #[default]
@@ -60,9 +62,9 @@ pub enum ForceCost {
     /// `Σ_f ‖λ_f‖²` over the facet forces `λ_f = α_f1·γ_f1 + α_f2·γ_f2`, each an on/off square
     /// of its contact binary `T_f` ([`mico_dsl::QuadExpr::add_square_on`]). The same value at
     /// every integer point (one facet carries the whole force); a backend that relaxes on/off
-    /// squares by their perspective (HiGHS's tangent cuts) no longer lets a fractional finger
-    /// cancel forces on opposite facets for free. A backend that keeps the plain squares sees a
-    /// different relaxation, not a tighter one (measured: BENCHMARKS.md).
+    /// squares by their perspective (HiGHS's tangent cuts, `bnb`'s cones) no longer lets a
+    /// fractional finger cancel forces on opposite facets for free. A backend that keeps the
+    /// plain squares sees a different relaxation, not a tighter one (measured: BENCHMARKS.md).
     Facet,
 }
 

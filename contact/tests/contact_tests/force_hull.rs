@@ -164,12 +164,12 @@ fn fixed_binaries_give_the_same_value_in_both_forms() {
     }
 }
 
-/// `auto` is the per-facet cost where the backend uses its perspective (HiGHS) and the paper's
-/// cost elsewhere; `formulate` alone reads it as the paper's.
+/// `auto` is the per-facet cost where the backend uses its perspective (HiGHS's cuts, `bnb`'s
+/// cones); `formulate` alone reads it as the paper's.
 #[test]
 fn auto_force_cost_follows_the_backend() {
     assert_eq!(ForceCost::Auto.for_backend(BackendKind::Highs), ForceCost::Facet);
-    assert_eq!(ForceCost::Auto.for_backend(BackendKind::Bnb), ForceCost::Total);
+    assert_eq!(ForceCost::Auto.for_backend(BackendKind::Bnb), ForceCost::Facet);
     assert_eq!(ForceCost::Total.for_backend(BackendKind::Highs), ForceCost::Total);
     assert_eq!("facet".parse::<ForceCost>(), Ok(ForceCost::Facet));
     assert!("perspective".parse::<ForceCost>().unwrap_err().contains("expected `auto`, `total` or `facet`"));
