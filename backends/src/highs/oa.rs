@@ -182,7 +182,7 @@ pub(crate) fn solve(session: &mut Session<'_>) -> Result<SolveReport, BackendErr
         let round_bound =
             r.bound.filter(|_| matches!(r.outcome, Outcome::Optimal | Outcome::TimeLimit | Outcome::NodeLimit));
         if let Some(b) = round_bound {
-            let (merged, note) = merge_round_bound(best_bound, b);
+            let (merged, note) = merge_round_bound(best_bound, b, matches!(r.outcome, Outcome::Optimal));
             best_bound = Some(merged);
             if let Some(n) = note {
                 session.notes.push(format!("round {rounds}: {n}"));
@@ -447,13 +447,15 @@ fn bound_above_point(bound: f64, cost: f64) -> bool {
     cost.is_finite() && bound > cost + bound_slack(cost)
 }
 
-/// Merges a round's MILP bound into the bound so far. Every round's MILP relaxes the MIQP and
-/// has all the earlier rounds' cuts, so its bound can only rise; a drop beyond [`bound_slack`]
-/// means an earlier round was reported optimal when it was not, so the smaller (this round's)
-/// bound is kept, with a note saying so.
-fn merge_round_bound(so_far: Option<f64>, round: f64) -> (f64, Option<String>) {
+/// Merges a round's MILP bound into the bound so far. Every bound is a valid lower bound on the
+/// MIQP, so the larger is kept. A round solved to optimality has all the earlier rounds' cuts,
+/// so its optimum can only rise: a drop beyond [`bound_slack`] means an earlier round was
+/// reported optimal when it was not, so the smaller (this round's) bound is kept, with a note
+/// saying so. A round stopped at a limit (`solved` false) has only its open tree's bound, which
+/// may well lie below an earlier round's optimum: no contradiction, the larger is kept.
+fn merge_round_bound(so_far: Option<f64>, round: f64, solved: bool) -> (f64, Option<String>) {
     match so_far {
-        Some(b) if round < b - bound_slack(b) => (
+        Some(b) if solved && round < b - bound_slack(b) => (
             round,
             Some(format!(
                 "HiGHS's bound fell from {b:.9e} to {round:.9e} after adding cuts, which a correct \
@@ -471,14 +473,18 @@ mod tests {
 
     #[test]
     fn round_bounds_rise_and_a_drop_keeps_the_smaller() {
-        assert_eq!(merge_round_bound(None, -10.0), (-10.0, None));
-        assert_eq!(merge_round_bound(Some(-10.0), -9.0), (-9.0, None));
+        assert_eq!(merge_round_bound(None, -10.0, true), (-10.0, None));
+        assert_eq!(merge_round_bound(Some(-10.0), -9.0, true), (-9.0, None));
         // A tiny drop is tolerance, not a contradiction.
-        assert_eq!(merge_round_bound(Some(-10.0), -10.000001), (-10.0, None));
+        assert_eq!(merge_round_bound(Some(-10.0), -10.000001, true), (-10.0, None));
         // The case seen on HiGHS: round 1 "optimal" at -807.5, round 2 at -922.4.
-        let (b, note) = merge_round_bound(Some(-807.5), -922.4);
+        let (b, note) = merge_round_bound(Some(-807.5), -922.4, true);
         assert_eq!(b, -922.4);
         assert!(note.is_some_and(|n| n.contains("fell")));
+        // A round stopped at its time limit (the sagittal wall scene: round 1 optimal at
+        // -1757.10, round 2 stopped with its open tree at -1846.85) keeps the earlier optimum.
+        assert_eq!(merge_round_bound(Some(-1757.1), -1846.85, false), (-1757.1, None));
+        assert_eq!(merge_round_bound(Some(-1757.1), -1750.0, false), (-1750.0, None));
     }
 
     #[test]
