@@ -490,4 +490,65 @@ mod tests {
         assert!(farkas_holds(&p, &sides3, &ConeDuals::default(), &[1.0], &p.lb, &p.ub));
         assert!(!farkas_holds(&p, &sides, &ConeDuals::default(), &[1.0], &p.lb, &p.ub));
     }
+
+    /// `min t` over `x² ≤ t·z` (one perspective block), `z ∈ [0, 1]`, `x ∈ [½, 1]`,
+    /// `t ∈ [0, 1]`: optimum ¼ at `z = 1`, `x = ½`. Columns `z, x, t`.
+    fn cone_problem() -> Problem {
+        use crate::bnb::perspective::{Perspective, PerspectiveTerm};
+        Problem {
+            n: 3,
+            lb: vec![0.0, 0.5, 0.0],
+            ub: vec![1.0, 1.0, 1.0],
+            integer: vec![true, false, false],
+            int_cols: vec![0],
+            col_rows: vec![vec![], vec![], vec![]],
+            rows: vec![],
+            q: vec![0.0, 0.0, 1.0],
+            c0: 0.0,
+            hess: vec![],
+            groups: vec![],
+            col_groups: vec![vec![], vec![], vec![]],
+            priority: vec![],
+            q_scale: 1.0,
+            perspective: Perspective {
+                terms: vec![PerspectiveTerm { weight: 1.0, coeffs: vec![(1, 1.0)], offset: 0.0, z: 0, t: 2 }],
+                form_cols: 2,
+            },
+        }
+    }
+
+    #[test]
+    fn cone_multipliers_give_valid_bounds_and_the_optimum() {
+        let p = cone_problem();
+        let rhs = [0.0, 0.0, 0.0];
+        let x = [1.0, 0.5, 0.25];
+        // the optimal multiplier (on the cone's boundary): a + b = 1, a − b = c², c = −½
+        let exact = dual_bound(&p, &[], &ConeDuals { y: &[0.625, 0.375, -0.5], rhs: &rhs }, &x, &[], &p.lb, &p.ub);
+        assert!((exact.value - 0.25).abs() < 1e-12 && exact.value <= 0.25, "{exact:?}");
+        // any multiplier, moved into the cone, gives a bound at most the optimum
+        // ([0, 1, −½] lies outside the cone: unprojected it would claim ½)
+        for y in
+            [[0.0, 1.0, -0.5], [0.0, 0.0, 0.0], [1.0, 0.9, -0.8], [0.2, -3.0, 1.0], [5.0, 0.0, -2.0], [0.6, 0.4, -0.45]]
+        {
+            let b = dual_bound(&p, &[], &ConeDuals { y: &y, rhs: &rhs }, &x, &[], &p.lb, &p.ub);
+            assert!(b.value <= 0.25 + 1e-12, "{y:?}: {b:?}");
+        }
+        // duals of the wrong length leave the blocks out (a valid, weaker bound: 0 here)
+        let none = dual_bound(&p, &[], &ConeDuals { y: &[1.0], rhs: &rhs }, &x, &[], &p.lb, &p.ub);
+        assert!(none.value.abs() < 1e-12, "{none:?}");
+    }
+
+    #[test]
+    fn a_cone_multiplier_proves_infeasibility_on_the_box() {
+        // with t ≤ 0.1 the cone x² ≤ t·z ≤ 0.1 cannot hold at x ≥ ½: y = (√3.25, 1.5, −1) sums
+        // to −3.30·t − 0.30·z + 2x ≤ 0, whose minimum over the box is 0.367 > 0
+        let mut p = cone_problem();
+        p.ub[2] = 0.1;
+        let y = [3.25f64.sqrt(), 1.5, -1.0];
+        let cones = ConeDuals { y: &y, rhs: &[0.0, 0.0, 0.0] };
+        assert!(farkas_holds(&p, &[], &cones, &[], &p.lb, &p.ub));
+        // at x ≥ 0.2 the same multiplier proves nothing (x = 0.2, z = 1, t = 0.1 is feasible)
+        p.lb[1] = 0.2;
+        assert!(!farkas_holds(&p, &[], &cones, &[], &p.lb, &p.ub));
+    }
 }
