@@ -142,12 +142,11 @@ fn residual(p: &Problem, sides: &[RowSide], cones: &ConeDuals<'_>, xh: &[f64], z
     }
     for (k, term) in p.perspective.terms.iter().enumerate() {
         let Some(y) = cone_multiplier(p, cones, k) else { continue };
-        for (i, (coeffs, _)) in term.cone_rows().iter().enumerate() {
-            let (w, rhs) = (y[i], cones.rhs[3 * k + i]);
-            for &(j, a) in coeffs {
-                r[j] += w * a;
-                rabs[j] += (w * a).abs();
-            }
+        for (i, j, a) in term.cone_entries() {
+            r[j] += y[i] * a;
+            rabs[j] += (y[i] * a).abs();
+        }
+        for (w, rhs) in y.iter().zip(&cones.rhs[3 * k..3 * k + 3]) {
             bz += w * rhs;
             mag += (w * rhs).abs();
         }
@@ -338,13 +337,12 @@ pub(crate) fn farkas_holds(
         mag += (c * s.rhs).abs();
     }
     for ((k, term), y) in p.perspective.terms.iter().enumerate().zip(&ys) {
-        for (i, (coeffs, _)) in term.cone_rows().iter().enumerate() {
-            let c = y[i] / zmax;
-            for &(j, a) in coeffs {
-                w[j] += c * a;
-            }
-            beta += c * cones.rhs[3 * k + i];
-            mag += (c * cones.rhs[3 * k + i]).abs();
+        for (i, j, a) in term.cone_entries() {
+            w[j] += y[i] / zmax * a;
+        }
+        for (yi, rhs) in y.iter().zip(&cones.rhs[3 * k..3 * k + 3]) {
+            beta += yi / zmax * rhs;
+            mag += (yi / zmax * rhs).abs();
         }
     }
     let mut min_wx = 0.0;

@@ -50,13 +50,12 @@ impl PerspectiveTerm {
         self.coeffs.iter().map(|&(j, c)| c * x[j]).sum::<f64>() + self.offset
     }
 
-    /// The three rows `(a_i, b_i)` of the block `b − Ax ∈ SOC(3)` with `σ = 0`.
-    pub fn cone_rows(&self) -> [(Vec<(usize, f64)>, f64); 3] {
-        [
-            (vec![(self.t, -1.0), (self.z, -1.0)], 0.0),
-            (vec![(self.t, -1.0), (self.z, 1.0)], 0.0),
-            (self.coeffs.iter().map(|&(j, c)| (j, -2.0 * c)).collect(), 2.0 * self.offset),
-        ]
+    /// The entries `(row i, column j, a_ij)` of `A` in the block `b − Ax ∈ SOC(3)` (rows
+    /// `−(t + z)`, `−(t − z)`, `−2cᵀx`); the right-hand sides `b` are [`cone_rhs`]'s.
+    pub fn cone_entries(&self) -> impl Iterator<Item = (usize, usize, f64)> + '_ {
+        [(0, self.t, -1.0), (0, self.z, -1.0), (1, self.t, -1.0), (1, self.z, 1.0)]
+            .into_iter()
+            .chain(self.coeffs.iter().map(|&(j, c)| (2, j, -2.0 * c)))
     }
 }
 
@@ -129,12 +128,11 @@ fn inner_range(lb: &[f64], ub: &[f64], coeffs: &[(usize, f64)], offset: f64) -> 
 pub(crate) fn apply(mut p: Problem, form: &StandardForm, lb: &mut Vec<f64>, ub: &mut Vec<f64>) -> Problem {
     let sq: &SquareDecomposition = &form.objective.squares;
     let n = p.n;
-    let in_range = |j: usize| j < n;
     if !sq.from_model
         || lb.len() != n
         || ub.len() != n
         || sq.linear.len() > n
-        || sq.terms.iter().any(|t| !t.coeffs.iter().all(|&(j, _)| in_range(j)))
+        || sq.terms.iter().any(|t| t.coeffs.iter().any(|&(j, _)| j >= n))
     {
         return p;
     }

@@ -183,10 +183,8 @@ impl Template {
         let pm = CscMatrix::new(p.n, p.n, colptr, rowval, nzval);
         let mut col_cones = vec![Vec::new(); p.n];
         for (k, term) in p.perspective.terms.iter().enumerate() {
-            for (i, (coeffs, _)) in term.cone_rows().iter().enumerate() {
-                for &(j, a) in coeffs {
-                    col_cones[j].push((3 * k + i, a));
-                }
+            for (i, j, a) in term.cone_entries() {
+                col_cones[j].push((3 * k + i, a));
             }
         }
         Template {
