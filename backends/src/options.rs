@@ -87,6 +87,10 @@ pub struct BnbSettings {
     /// a perspective cone `s² ≤ t·z` (see the backend's documentation): the same optimum, a
     /// tighter relaxation.
     pub perspective: bool,
+    /// Run the level dive at the root (with `heuristics`): one relaxation per branching-priority
+    /// level, the level's decisions fixed by propagation in between (see the backend's
+    /// documentation). Off, the root runs rounding and the fractional dive only.
+    pub level_dive: bool,
 }
 
 impl Default for BnbSettings {
@@ -100,6 +104,7 @@ impl Default for BnbSettings {
             log_every_nodes: 100,
             log_every_seconds: 1.0,
             perspective: true,
+            level_dive: true,
         }
     }
 }

@@ -382,35 +382,9 @@ mod tests {
     use super::*;
     use crate::bnb::problem::Sos;
 
-    fn problem(n: usize, groups: Vec<Sos>) -> Problem {
-        let mut col_groups = vec![Vec::new(); n];
-        for (g, s) in groups.iter().enumerate() {
-            for &j in &s.cols {
-                col_groups[j].push(g);
-            }
-        }
-        Problem {
-            n,
-            lb: vec![0.0; n],
-            ub: vec![1.0; n],
-            integer: vec![true; n],
-            int_cols: (0..n).collect(),
-            rows: vec![],
-            col_rows: vec![vec![]; n],
-            q: vec![0.0; n],
-            c0: 0.0,
-            hess: vec![],
-            groups,
-            col_groups,
-            priority: vec![],
-            q_scale: 1.0,
-            perspective: Default::default(),
-        }
-    }
-
     #[test]
     fn most_fractional_prefers_the_rounding_direction() {
-        let p = problem(3, vec![]);
+        let p = Problem::binaries_for_tests(3, vec![], vec![]);
         let x = [0.1, 0.6, 1.0];
         let (lb, ub) = (p.lb.clone(), p.ub.clone());
         let view = NodeView { p: &p, x: Some(&x), lb: &lb, ub: &ub, bound: 0.0, int_tol: 1e-6 };
@@ -421,7 +395,7 @@ mod tests {
 
     #[test]
     fn groups_split_by_weight_and_keep_mass_on_both_sides() {
-        let p = problem(4, vec![Sos { cols: vec![0, 1, 2, 3], exactly_one: true }]);
+        let p = Problem::binaries_for_tests(4, vec![], vec![Sos { cols: vec![0, 1, 2, 3], exactly_one: true }]);
         let x = [0.5, 0.0, 0.0, 0.5];
         let (lb, ub) = (p.lb.clone(), p.ub.clone());
         let view = NodeView { p: &p, x: Some(&x), lb: &lb, ub: &ub, bound: 0.0, int_tol: 1e-6 };
@@ -432,7 +406,7 @@ mod tests {
 
     #[test]
     fn integral_open_column_is_split_nonempty() {
-        let p = problem(1, vec![]);
+        let p = Problem::binaries_for_tests(1, vec![], vec![]);
         let x = [1.0];
         let (lb, ub) = (p.lb.clone(), p.ub.clone());
         let view = NodeView { p: &p, x: Some(&x), lb: &lb, ub: &ub, bound: 0.0, int_tol: 1e-6 };
@@ -444,7 +418,7 @@ mod tests {
 
     #[test]
     fn strong_branching_initialises_pseudocosts() {
-        let p = problem(2, vec![]);
+        let p = Problem::binaries_for_tests(2, vec![], vec![]);
         let x = [0.5, 0.3];
         let (lb, ub) = (p.lb.clone(), p.ub.clone());
         let view = NodeView { p: &p, x: Some(&x), lb: &lb, ub: &ub, bound: 1.0, int_tol: 1e-6 };

@@ -83,6 +83,8 @@ pub(crate) struct HeuristicPlan {
     pub rounding: bool,
     /// Fractional diving.
     pub diving: bool,
+    /// The level dive (root only, see [`super::level_dive`]).
+    pub level_dive: bool,
 }
 
 /// A feasible point found while evaluating a node.
@@ -355,6 +357,12 @@ impl Worker {
         if !integral && usable && !sh.tol.prunes(node_bound, cutoff) {
             if plan.rounding {
                 if let Some(c) = self.rounding(sh, &x)? {
+                    cutoff = cutoff.min(c.value);
+                    out.candidates.push(c);
+                }
+            }
+            if plan.level_dive && !sh.tol.prunes(node_bound, cutoff) {
+                if let Some(c) = self.level_dive(sh, &lb, &ub, &x, cutoff)? {
                     cutoff = cutoff.min(c.value);
                     out.candidates.push(c);
                 }

@@ -223,32 +223,12 @@ fn dive_pick(p: &Problem, lb: &[f64], ub: &[f64], x: &[f64], int_tol: f64) -> (O
 mod tests {
     use super::*;
 
-    fn binaries(n: usize, priority: Vec<i32>) -> Problem {
-        Problem {
-            n,
-            lb: vec![0.0; n],
-            ub: vec![1.0; n],
-            integer: vec![true; n],
-            int_cols: (0..n).collect(),
-            col_rows: vec![vec![]; n],
-            rows: vec![],
-            q: vec![0.0; n],
-            c0: 0.0,
-            hess: vec![],
-            groups: vec![],
-            col_groups: vec![vec![]; n],
-            priority,
-            q_scale: 1.0,
-            perspective: Default::default(),
-        }
-    }
-
     #[test]
     fn the_dive_fixes_the_highest_priority_first_then_the_least_fractional() {
         // column 0: nearly integral, low priority; 1: fractional 0.4, high; 2: fractional 0.1,
         // high; 3: fractional 0.05, low; 4: fixed
         let x = [0.9995, 0.4, 0.9, 0.05, 0.5];
-        let mut p = binaries(5, vec![0, 2, 2, 0, 5]);
+        let mut p = Problem::binaries_for_tests(5, vec![0, 2, 2, 0, 5], vec![]);
         let (lb, mut ub) = (p.lb.clone(), p.ub.clone());
         ub[4] = 0.0;
         let (pick, settled) = dive_pick(&p, &lb, &ub, &x, 1e-6);

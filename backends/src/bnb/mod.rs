@@ -8,6 +8,7 @@
 //!              ─► Search: select a batch of nodes                      search.rs, tree.rs
 //!                   └► per worker: path → propagation → Clarabel QP    evaluate.rs, relaxation.rs
 //!                      → valid dual bound → heuristics → branching     bound.rs, heuristics.rs, branching.rs
+//!                        (the root also runs the level dive)           level_dive.rs
 //!                 (rayon over workers when threads > 1)                parallel.rs
 //!              ─► SolveReport (incumbent, bound, nodes, notes)         this file, log.rs
 //! ```
@@ -61,6 +62,13 @@
 //!   optimum is −1130.24; HiGHS's MILP root with its perspective tangent cuts: −1134.3), and
 //!   the 2-finger block lift is decided at the root (1 node instead of 10). Over the problem
 //!   set the decided scenes took 21.0 s in all against 27.7 s without (BENCHMARKS.md).
+//! - **The level dive at the root** ([`crate::BnbSettings::level_dive`], on by default): one
+//!   relaxation per branching-priority level, the level's decisions fixed by propagation in
+//!   between (`level_dive.rs`). The 2-finger block lift's root relaxation splits each finger
+//!   0.5/0.5 between two facets; the fractional dive took 27 relaxations to its optimal plan,
+//!   the level dive takes 3, and the lift is decided in 0.10 s instead of 0.45 s (medians of 5,
+//!   BENCHMARKS.md, "The level dive"). Where it finds nothing it costs at most one relaxation
+//!   per level.
 //! - **Node selection default: depth-first until an incumbent, then best-bound with plunging.**
 //!   On the same 15 instances plain best-bound is as fast (0.279 s against 0.278 s geometric
 //!   mean). On 5 harder instances stopped at 10 s the plunging search held the better
@@ -68,7 +76,7 @@
 //!   optimum against 8966413.7) and the worse on 2 (regions40x6 51.2 against 43.9, p0548 26267
 //!   against 9596): close to a tie, so the existing default stays.
 //!
-//! //! # Example
+//! # Example
 //!
 //! ```
 //! use mico_backends::{solve_model, BackendKind, SolveOptions, Status};
@@ -88,6 +96,7 @@ mod bound;
 mod branching;
 mod evaluate;
 mod heuristics;
+mod level_dive;
 mod log;
 mod parallel;
 mod perspective;

@@ -316,6 +316,37 @@ impl Problem {
 }
 
 #[cfg(test)]
+impl Problem {
+    /// `n` binary columns with the given priorities (empty: none) and SOS1 groups, no rows and
+    /// no objective: the fixture of the heuristics' and branching's unit tests.
+    pub(crate) fn binaries_for_tests(n: usize, priority: Vec<i32>, groups: Vec<Sos>) -> Problem {
+        let mut col_groups = vec![Vec::new(); n];
+        for (g, s) in groups.iter().enumerate() {
+            for &j in &s.cols {
+                col_groups[j].push(g);
+            }
+        }
+        Problem {
+            n,
+            lb: vec![0.0; n],
+            ub: vec![1.0; n],
+            integer: vec![true; n],
+            int_cols: (0..n).collect(),
+            rows: vec![],
+            col_rows: vec![vec![]; n],
+            q: vec![0.0; n],
+            c0: 0.0,
+            hess: vec![],
+            groups,
+            col_groups,
+            priority,
+            q_scale: 1.0,
+            perspective: Default::default(),
+        }
+    }
+}
+
+#[cfg(test)]
 mod tests {
     use super::round_integer_bounds;
 

@@ -307,20 +307,22 @@ impl<'a> Search<'a> {
     }
 
     /// Which heuristics run at a node (decided on the search thread, so it is deterministic):
-    /// both at the root; rounding every 20th node, and at every third depth while there is no
+    /// rounding, the level dive (when the settings ask for it) and the fractional dive at the
+    /// root; rounding every 20th node, and at every third depth while there is no
     /// incumbent; diving every 250th node, and every 50th while there is no incumbent.
     fn plan(&self, node: &Node, index: u64) -> HeuristicPlan {
         if !self.opts.bnb.heuristics {
             return HeuristicPlan::default();
         }
         if node.path.is_none() {
-            return HeuristicPlan { rounding: true, diving: true };
+            return HeuristicPlan { rounding: true, diving: true, level_dive: self.opts.bnb.level_dive };
         }
         let k = self.nodes + index;
         let none = self.incumbent.is_none();
         HeuristicPlan {
             rounding: (none && node.depth % 3 == 0) || k % 20 == 0,
             diving: (none && k % 50 == 0) || k % 250 == 0,
+            level_dive: false,
         }
     }
 

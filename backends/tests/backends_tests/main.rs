@@ -8,6 +8,7 @@ mod bnb_bounds;
 mod bnb_bruteforce;
 mod bnb_common;
 mod bnb_instances;
+mod bnb_level_dive;
 mod bnb_options;
 mod bnb_perspective;
 mod disjunction_bounds;

@@ -1,0 +1,230 @@
+//! The level dive: a root heuristic that settles one branching-priority level per relaxation.
+//!
+//! For each priority level present among the open integer columns, highest first:
+//! 1. the level's **decisions** are collected (see [`level_decisions`]): each SOS1 group whose
+//!    members are all on the level, and every other open integer column of the level;
+//! 2. they are fixed one after another, the most decided first (the relaxation's largest value
+//!    in a group, the smallest distance to an integer for a column), each to its best choice
+//!    that bound propagation does not refute; the next choices are tried in order when it does.
+//!    A decision already fixed by earlier propagation is skipped;
+//! 3. **one** relaxation is solved over the new box, and the next level starts from its point.
+//!
+//! It stops without a point when a decision has no choice left, when a relaxation is
+//! infeasible (or unusable), or when its bound reaches the cutoff. After the last level the
+//! point is completed like any other ([`Worker::complete_point`]).
+//!
+//! Why: the relaxation of a contact model may split a finger evenly between facets (0.5/0.5 on
+//! the 2-finger block lift, every step), which the fractional dive resolves one column per
+//! relaxation (27 relaxations there); propagation, not a relaxation, is what ties the steps of
+//! one finger together, so the level dive needs one relaxation per level (BENCHMARKS.md, "The
+//! level dive").
+
+use super::evaluate::{BoxResult, Candidate, Shared, Worker};
+use super::problem::Problem;
+
+/// One decision of a level: the fixings of each choice, best first.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct Decision {
+    /// How decided the relaxation already is (larger first): a group's largest choice value,
+    /// `1 − distance` to the nearest integer for a column.
+    pub score: f64,
+    /// The alternatives, best first; each is a list of `(column, value)`.
+    pub choices: Vec<Vec<(usize, f64)>>,
+}
+
+fn level_of(p: &Problem, j: usize) -> i32 {
+    p.priority.get(j).copied().unwrap_or(0)
+}
+
+/// The open decisions of priority `level` over the box `lb`/`ub` at the relaxation point `x`,
+/// most decided first (ties keep the model's order).
+///
+/// - An SOS1 group whose members all have the level and one of them open: a choice per member
+///   that may be 1 (that member 1, the others 0; valued by the member's `x`), and, for an
+///   at-most-one group, all members 0 (valued `1 − Σx`).
+/// - Any other open integer column of the level (also a member of a group that spans levels):
+///   its nearest integer within the box, then the integer on the other side when it is in the
+///   box.
+pub(crate) fn level_decisions(p: &Problem, level: i32, lb: &[f64], ub: &[f64], x: &[f64]) -> Vec<Decision> {
+    let mut decisions = Vec::new();
+    let mut in_group = vec![false; p.n];
+    for g in &p.groups {
+        if !g.cols.iter().all(|&j| level_of(p, j) == level) {
+            continue;
+        }
+        for &j in &g.cols {
+            in_group[j] = true;
+        }
+        if g.cols.iter().all(|&j| lb[j] >= ub[j]) {
+            continue;
+        }
+        let mut valued: Vec<(f64, Vec<(usize, f64)>)> = g
+            .cols
+            .iter()
+            .filter(|&&k| ub[k] >= 1.0)
+            .map(|&k| (x[k], g.cols.iter().map(|&j| (j, if j == k { 1.0 } else { 0.0 })).collect()))
+            .collect();
+        if !g.exactly_one {
+            let none = 1.0 - g.cols.iter().map(|&j| x[j]).sum::<f64>();
+            valued.push((none, g.cols.iter().map(|&j| (j, 0.0)).collect()));
+        }
+        // stable: equal values keep the members' order
+        valued.sort_by(|a, b| b.0.total_cmp(&a.0));
+        let score = valued.first().map_or(f64::NEG_INFINITY, |v| v.0);
+        decisions.push(Decision { score, choices: valued.into_iter().map(|v| v.1).collect() });
+    }
+    for &j in &p.int_cols {
+        if in_group[j] || level_of(p, j) != level || lb[j] >= ub[j] {
+            continue;
+        }
+        let near = x[j].round().max(lb[j]).min(ub[j]);
+        let other = if near > x[j] { near - 1.0 } else { near + 1.0 };
+        let mut choices = vec![vec![(j, near)]];
+        if other >= lb[j] && other <= ub[j] {
+            choices.push(vec![(j, other)]);
+        }
+        decisions.push(Decision { score: 1.0 - (x[j] - near).abs(), choices });
+    }
+    decisions.sort_by(|a, b| b.score.total_cmp(&a.score));
+    decisions
+}
+
+/// The priority levels of the open integer columns, highest first.
+fn open_levels(p: &Problem, lb: &[f64], ub: &[f64]) -> Vec<i32> {
+    let mut levels: Vec<i32> = p.int_cols.iter().filter(|&&j| lb[j] < ub[j]).map(|&j| level_of(p, j)).collect();
+    levels.sort_unstable_by(|a, b| b.cmp(a));
+    levels.dedup();
+    levels
+}
+
+impl Worker {
+    /// Fixes the decisions in order, each to its first choice that propagation accepts
+    /// (see the module documentation). Returns the columns fixed, or `None` when a decision
+    /// has no choice left.
+    fn fix_by_propagation(
+        &mut self,
+        p: &Problem,
+        decisions: Vec<Decision>,
+        lb: &mut [f64],
+        ub: &mut [f64],
+    ) -> Option<Vec<usize>> {
+        let mut fixed = Vec::new();
+        for d in decisions {
+            let mut settled = false;
+            for fix in d.choices {
+                if fix.iter().any(|&(k, v)| v < lb[k] || v > ub[k]) {
+                    continue;
+                }
+                if fix.iter().all(|&(k, v)| lb[k] == v && ub[k] == v) {
+                    // already implied by an earlier fixing
+                    settled = true;
+                    break;
+                }
+                let mut tlb = lb.to_vec();
+                let mut tub = ub.to_vec();
+                for &(k, v) in &fix {
+                    tlb[k] = v;
+                    tub[k] = v;
+                }
+                let cols: Vec<usize> = fix.iter().map(|f| f.0).collect();
+                if self.prop.run(p, &mut tlb, &mut tub, Some(&cols)).is_ok() {
+                    lb.copy_from_slice(&tlb);
+                    ub.copy_from_slice(&tub);
+                    fixed.extend(cols);
+                    settled = true;
+                    break;
+                }
+            }
+            if !settled {
+                return None;
+            }
+        }
+        Some(fixed)
+    }
+
+    /// The level dive from the root's box `lb`/`ub` and relaxation point `x` (see the module
+    /// documentation); stops once a relaxation's bound reaches `cutoff`.
+    pub fn level_dive(
+        &mut self,
+        sh: &Shared,
+        lb: &[f64],
+        ub: &[f64],
+        x: &[f64],
+        cutoff: f64,
+    ) -> Result<Option<Candidate>, String> {
+        let p = sh.p;
+        let mut lb = lb.to_vec();
+        let mut ub = ub.to_vec();
+        let mut x = x.to_vec();
+        for level in open_levels(p, &lb, &ub) {
+            let decisions = level_decisions(p, level, &lb, &ub, &x);
+            let Some(fixed) = self.fix_by_propagation(p, decisions, &mut lb, &mut ub) else {
+                return Ok(None);
+            };
+            if fixed.is_empty() {
+                continue;
+            }
+            match self.solve_box(p, &lb, &ub)? {
+                BoxResult::Bounded { bound, x: y, usable: true } => {
+                    if sh.tol.prunes(bound, cutoff) {
+                        return Ok(None);
+                    }
+                    x = y;
+                }
+                _ => return Ok(None),
+            }
+        }
+        self.complete_point(sh, &x, "level dive")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::problem::Sos;
+    use super::*;
+
+    #[test]
+    fn decisions_are_groups_of_the_level_then_its_columns_most_decided_first() {
+        // group A (cols 0-2, level 2, at most one), group B (cols 3-4, level 2, exactly one),
+        // group C (cols 5-6) spans levels 2 and 1; col 7 level 2 on its own; col 8 level 1
+        let groups = vec![
+            Sos { cols: vec![0, 1, 2], exactly_one: false },
+            Sos { cols: vec![3, 4], exactly_one: true },
+            Sos { cols: vec![5, 6], exactly_one: true },
+        ];
+        let p = Problem::binaries_for_tests(9, vec![2, 2, 2, 2, 2, 2, 1, 2, 1], groups);
+        let x = [0.5, 0.0, 0.5, 0.3, 0.7, 0.6, 0.4, 0.9, 0.5];
+        let (lb, mut ub) = (p.lb.clone(), p.ub.clone());
+        ub[2] = 0.0; // column 2 may not be 1
+        let d = level_decisions(&p, 2, &lb, &ub, &x);
+        let scores: Vec<f64> = d.iter().map(|d| d.score).collect();
+        // col 7 (0.9), group B (0.7), col 5 (1 − 0.4 = 0.6), group A (0.5: column 0)
+        assert_eq!(scores.len(), 4, "{d:?}");
+        assert!((scores[0] - 0.9).abs() < 1e-12 && (scores[1] - 0.7).abs() < 1e-12, "{scores:?}");
+        assert!((scores[2] - 0.6).abs() < 1e-12 && (scores[3] - 0.5).abs() < 1e-12, "{scores:?}");
+        assert_eq!(d[0].choices, vec![vec![(7, 1.0)], vec![(7, 0.0)]]);
+        assert_eq!(d[1].choices, vec![vec![(3, 0.0), (4, 1.0)], vec![(3, 1.0), (4, 0.0)]]);
+        assert_eq!(d[2].choices, vec![vec![(5, 1.0)], vec![(5, 0.0)]]);
+        // group A: column 0 (0.5), then column 1 and none of them (both 0: the members first);
+        // column 2 cannot be 1
+        assert_eq!(
+            d[3].choices,
+            vec![
+                vec![(0, 1.0), (1, 0.0), (2, 0.0)],
+                vec![(0, 0.0), (1, 1.0), (2, 0.0)],
+                vec![(0, 0.0), (1, 0.0), (2, 0.0)]
+            ]
+        );
+        // level 1: column 6 (in the spanning group, 0.4 from 0) before column 8 (0.5)
+        let d1 = level_decisions(&p, 1, &lb, &ub, &x);
+        assert_eq!(d1.iter().map(|d| d.choices[0][0].0).collect::<Vec<_>>(), vec![6, 8]);
+        // a fixed group and fixed columns are no decisions
+        let (mut lb2, mut ub2) = (lb.clone(), ub.clone());
+        for j in [3, 4, 7] {
+            lb2[j] = x[j].round();
+            ub2[j] = x[j].round();
+        }
+        assert_eq!(level_decisions(&p, 2, &lb2, &ub2, &x).len(), 2);
+        assert_eq!(open_levels(&p, &lb, &ub), vec![2, 1]);
+    }
+}

@@ -1,0 +1,69 @@
+//! `bnb`'s level dive (`BnbSettings::level_dive`) on the planner: the 2-finger block lift's root
+//! relaxation splits each finger evenly between two facets at every step; the level dive settles
+//! the facets, then the regions, then the McCormick cells, one relaxation per level, and finds
+//! the optimum at the root with far fewer relaxations than the fractional dive. The optimum is
+//! HiGHS's (an independent solver on the MILP with the cost's outer approximation), with the
+//! heuristic on or off, and the plan passes the physics verifier.
+
+use crate::common::load;
+use mico_backends::{BackendKind, BnbSettings, SolveOptions, SolveReport};
+use mico_contact::planner::{plan, Plan, PlanOptions};
+use mico_contact::solution::Status;
+use std::time::Duration;
+
+/// Per-solve time limit: the lift takes about 0.1 s (release) with the level dive and 0.5 s
+/// without; the limit only keeps a stuck solve from stalling the tests.
+const TIME_LIMIT: Duration = Duration::from_secs(60);
+
+fn solve(backend: BackendKind, level_dive: bool) -> Plan {
+    let opts = PlanOptions {
+        backend,
+        solve: SolveOptions {
+            time_limit: Some(TIME_LIMIT),
+            bnb: BnbSettings { level_dive, ..BnbSettings::default() },
+            ..SolveOptions::default()
+        },
+        ..PlanOptions::default()
+    };
+    plan(&load("block_lift_2f"), &opts).unwrap_or_else(|e| panic!("block_lift_2f on {backend}: {e}"))
+}
+
+/// The Clarabel solves of a `bnb` report (its `relaxations: N Clarabel solves` note).
+fn solves(r: &SolveReport) -> u64 {
+    r.notes
+        .iter()
+        .find_map(|n| n.strip_prefix("relaxations: ")?.split(' ').next()?.parse().ok())
+        .unwrap_or_else(|| panic!("no relaxation count in {:?}", r.notes))
+}
+
+fn found_by(r: &SolveReport, heuristic: &str) -> bool {
+    r.notes.iter().any(|n| n.starts_with("incumbents found by:") && n.contains(heuristic))
+}
+
+#[test]
+fn the_level_dive_decides_the_two_finger_lift_at_the_root() {
+    if !BackendKind::Bnb.is_compiled() {
+        return;
+    }
+    let on = solve(BackendKind::Bnb, true);
+    let off = solve(BackendKind::Bnb, false);
+    for (name, p) in [("on", &on), ("off", &off)] {
+        assert_eq!(p.solution.status, Status::Optimal, "level dive {name}: {:?}", p.report.notes);
+        let v = p.verification.as_ref().expect("an optimal plan is verified");
+        assert!(v.passed(), "level dive {name}: the plan fails the verifier");
+    }
+    assert!(found_by(&on.report, "level dive"), "{:?}", on.report.notes);
+    assert_eq!(on.report.nodes, 1, "{:?}", on.report.notes);
+    let (s_on, s_off) = (solves(&on.report), solves(&off.report));
+    eprintln!("Clarabel solves: level dive {s_on}, without {s_off}");
+    // root, one relaxation per level (facets, regions, cells) and the fixed-integer QP
+    assert!(s_on <= 6 && s_on < s_off, "level dive {s_on} solves, without {s_off}");
+    let (a, b) = (on.solution.objective.unwrap(), off.solution.objective.unwrap());
+    assert!((a - b).abs() <= 1e-6 * a.abs().max(1.0), "with {a}, without {b}");
+    if BackendKind::Highs.is_compiled() {
+        let h = solve(BackendKind::Highs, true);
+        assert_eq!(h.solution.status, Status::Optimal, "{:?}", h.report.notes);
+        let c = h.solution.objective.unwrap();
+        assert!((a - c).abs() <= 1e-6 * a.abs().max(1.0), "bnb {a}, HiGHS {c}");
+    }
+}
