@@ -6,7 +6,7 @@ use thiserror::Error;
 #[derive(Debug, Error)]
 pub enum BackendError {
     /// The name is not a backend mico knows.
-    #[error("unknown backend `{name}` (expected `highs` or `bnb`)")]
+    #[error("unknown backend `{name}` (expected `highs`, `bnb` or `race`)")]
     UnknownBackend {
         /// What was asked for.
         name: String,

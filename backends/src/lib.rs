@@ -9,6 +9,9 @@
 //! - `clarabel` ([`BackendKind::Bnb`]): this project's own branch-and-bound over Clarabel QP
 //!   relaxations, which solves the true MIQP.
 //!
+//! - `race` ([`BackendKind::Race`]): every compiled backend at once, each on its own thread;
+//!   the first to decide wins and stops the others (see [`race`]).
+//!
 //! The backend is chosen at run time among those compiled in:
 //!
 //! ```
@@ -22,6 +25,7 @@
 
 pub mod error;
 pub mod options;
+pub mod race;
 pub mod report;
 pub mod tighten;
 
@@ -67,10 +71,12 @@ pub enum BackendKind {
     Highs,
     /// Branch-and-bound over Clarabel QPs (feature `clarabel`).
     Bnb,
+    /// Every compiled backend at once; the first to decide wins ([`race`]).
+    Race,
 }
 
 impl BackendKind {
-    /// Every backend mico knows.
+    /// Every solver mico knows (the race is not one: it runs them).
     pub const ALL: [BackendKind; 2] = [BackendKind::Highs, BackendKind::Bnb];
 
     /// The run-time name.
@@ -78,16 +84,19 @@ impl BackendKind {
         match self {
             BackendKind::Highs => "highs",
             BackendKind::Bnb => "bnb",
+            BackendKind::Race => "race",
         }
     }
 
     /// True when the backend relaxes on/off squares ([`mico_dsl::QuadExpr::add_square_on`]) by
     /// their perspective: HiGHS by perspective tangent cuts, `bnb` by perspective cones (with its
     /// default [`BnbSettings::perspective`]).
+    /// The race does when every compiled backend does.
     pub fn uses_perspective(self) -> bool {
         match self {
             BackendKind::Highs => true,
             BackendKind::Bnb => true,
+            BackendKind::Race => Self::compiled().into_iter().all(Self::uses_perspective),
         }
     }
 
@@ -96,18 +105,20 @@ impl BackendKind {
         match self {
             BackendKind::Highs => "highs",
             BackendKind::Bnb => "clarabel",
+            BackendKind::Race => "highs` or `clarabel",
         }
     }
 
-    /// True when compiled into this build.
+    /// True when compiled into this build (the race: when any backend is).
     pub fn is_compiled(self) -> bool {
         match self {
             BackendKind::Highs => cfg!(feature = "highs"),
             BackendKind::Bnb => cfg!(feature = "clarabel"),
+            BackendKind::Race => cfg!(any(feature = "highs", feature = "clarabel")),
         }
     }
 
-    /// The backends compiled into this build.
+    /// The solvers compiled into this build (the race is not among them).
     pub fn compiled() -> Vec<BackendKind> {
         Self::ALL.into_iter().filter(|k| k.is_compiled()).collect()
     }
@@ -119,6 +130,7 @@ impl BackendKind {
             BackendKind::Highs => Ok(Box::new(highs::HighsBackend)),
             #[cfg(feature = "clarabel")]
             BackendKind::Bnb => Ok(Box::new(bnb::BnbBackend)),
+            BackendKind::Race if self.is_compiled() => Ok(Box::new(race::RaceBackend)),
             #[allow(unreachable_patterns)]
             other => Err(BackendError::NotCompiled { backend: other.name(), feature: other.feature() }),
         }
@@ -137,6 +149,7 @@ impl FromStr for BackendKind {
         let kind = match s.trim().to_ascii_lowercase().as_str() {
             "highs" => BackendKind::Highs,
             "bnb" | "clarabel" => BackendKind::Bnb,
+            "race" => BackendKind::Race,
             _ => return Err(BackendError::UnknownBackend { name: s.to_string() }),
         };
         if kind.is_compiled() {

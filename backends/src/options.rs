@@ -1,6 +1,7 @@
 //! Options common to every backend, and each backend's own settings (plain data, always
 //! compiled, so a program can carry them whatever features are on).
 
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
 
@@ -134,6 +135,18 @@ pub struct SolveOptions {
     pub highs: HighsSettings,
     /// Branch-and-bound settings.
     pub bnb: BnbSettings,
+    /// A stop signal another thread may raise: once it holds `true` the solve stops as it does
+    /// at its time limit (keeping its incumbent and bound) and reports
+    /// [`crate::Status::Interrupted`]. The race ([`crate::BackendKind::Race`]) stops its losers
+    /// with it.
+    pub interrupt: Option<Arc<AtomicBool>>,
+}
+
+impl SolveOptions {
+    /// True once [`SolveOptions::interrupt`] was raised.
+    pub fn interrupted(&self) -> bool {
+        self.interrupt.as_ref().is_some_and(|f| f.load(Ordering::Relaxed))
+    }
 }
 
 impl Default for SolveOptions {
@@ -150,6 +163,7 @@ impl Default for SolveOptions {
             feasibility_tol: 1e-7,
             highs: HighsSettings::default(),
             bnb: BnbSettings::default(),
+            interrupt: None,
         }
     }
 }
@@ -168,6 +182,7 @@ impl std::fmt::Debug for SolveOptions {
             .field("feasibility_tol", &self.feasibility_tol)
             .field("highs", &self.highs)
             .field("bnb", &self.bnb)
+            .field("interrupt", &self.interrupt.as_ref().map(|f| f.load(Ordering::Relaxed)))
             .finish()
     }
 }

@@ -19,11 +19,13 @@ pub enum Status {
     NodeLimit,
     /// The solver could not proceed reliably.
     NumericalError,
+    /// Stopped by [`crate::SolveOptions::interrupt`] (keeping its incumbent and bound).
+    Interrupted,
 }
 
 impl Status {
     /// The JSON / CLI spelling: `optimal`, `infeasible`, `unbounded`, `time_limit`, `node_limit`,
-    /// `numerical_error`.
+    /// `numerical_error`, `interrupted`.
     pub fn as_str(self) -> &'static str {
         match self {
             Status::Optimal => "optimal",
@@ -32,6 +34,7 @@ impl Status {
             Status::TimeLimit => "time_limit",
             Status::NodeLimit => "node_limit",
             Status::NumericalError => "numerical_error",
+            Status::Interrupted => "interrupted",
         }
     }
 

@@ -117,6 +117,7 @@ pub fn status(s: mico_backends::Status) -> Status {
         mico_backends::Status::TimeLimit => Status::TimeLimit,
         mico_backends::Status::NodeLimit => Status::NodeLimit,
         mico_backends::Status::NumericalError => Status::NumericalError,
+        mico_backends::Status::Interrupted => Status::Interrupted,
     }
 }
 

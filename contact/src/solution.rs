@@ -35,11 +35,13 @@ pub enum Status {
     Unbounded,
     /// The backend failed numerically.
     NumericalError,
+    /// Stopped by the caller's interrupt (`SolveOptions::interrupt`).
+    Interrupted,
 }
 
 impl Status {
     /// The JSON spelling (`optimal`, `infeasible`, `time_limit`, `node_limit`, `unbounded`,
-    /// `numerical_error`).
+    /// `numerical_error`, `interrupted`).
     pub fn as_str(&self) -> &'static str {
         match self {
             Status::Optimal => "optimal",
@@ -48,6 +50,7 @@ impl Status {
             Status::NodeLimit => "node_limit",
             Status::Unbounded => "unbounded",
             Status::NumericalError => "numerical_error",
+            Status::Interrupted => "interrupted",
         }
     }
 

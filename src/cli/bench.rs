@@ -1,6 +1,7 @@
-//! `mico bench [--backends highs,bnb] [--scenes DIR] [--repeat N] [--time-limit S] [--csv OUT.csv]
+//! `mico bench [--backends highs,bnb,race] [--scenes DIR] [--repeat N] [--time-limit S] [--csv OUT.csv]
 //! [--formulations body,paper] [--symmetry on,off,lex] [--disjunctions bigm,hull] [--print-bounds]`:
-//! the main job. Solves every scene with every compiled backend (and every listed formulation,
+//! the main job. Solves every scene with every compiled backend, and with the race of them
+//! (`mico solve`'s default) when there are two (and every listed formulation,
 //! symmetry choice and disjunction lowering), then prints one table; with `--print-bounds`, each
 //! scene and formulation's derived big-Ms and McCormick ranges first.
 //!
@@ -26,7 +27,8 @@ use std::process::ExitCode;
 /// Arguments of `mico bench`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Backends, comma-separated (default: every compiled backend).
+    /// Backends, comma-separated, among `highs`, `bnb` and `race` (default: every compiled
+    /// backend, then `race` when more than one is compiled).
     #[arg(long, value_delimiter = ',')]
     backends: Option<Vec<String>>,
     /// Folder of scene files (`*.toml`); default: the paper's problem set.
@@ -103,7 +105,13 @@ fn median(mut v: Vec<f64>) -> f64 {
 pub fn run(a: Args) -> CliResult {
     let backends: Vec<BackendKind> = match &a.backends {
         Some(list) => list.iter().map(|s| s.parse()).collect::<Result<_, _>>()?,
-        None => BackendKind::compiled(),
+        None => {
+            let mut all = BackendKind::compiled();
+            if all.len() > 1 {
+                all.push(BackendKind::Race);
+            }
+            all
+        }
     };
     if backends.is_empty() {
         return Err("no backend compiled in (build with --features highs and/or clarabel)".into());

@@ -7,7 +7,7 @@ use std::time::Duration;
 /// `--backend`, `--time-limit`, `--gap`, `--threads`, `--verbose`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct SolverArgs {
-    /// Backend: `highs` or `bnb` (among those compiled in).
+    /// Backend: `highs` or `bnb` (among those compiled in), or `race` (every compiled backend at once, each on its own thread; the first to decide wins and stops the others)
     #[arg(long, default_value_t = default_backend())]
     pub backend: String,
     /// Time limit in seconds.
@@ -44,9 +44,15 @@ impl SolverArgs {
     }
 }
 
-/// The first compiled backend.
+/// `race` when more than one backend is compiled (the first to decide wins, on cores the other
+/// would leave idle), else the one compiled backend.
 pub fn default_backend() -> String {
-    BackendKind::compiled().first().map(|k| k.name().to_string()).unwrap_or_else(|| "none".into())
+    let compiled = BackendKind::compiled();
+    match compiled.as_slice() {
+        [] => "none".into(),
+        [only] => only.name().to_string(),
+        _ => BackendKind::Race.name().to_string(),
+    }
 }
 
 /// Time limit from seconds, rejecting nonsense.

@@ -358,7 +358,7 @@ impl NodeRelaxation {
             p = perspective::apply(p, form, &mut lb, &mut ub);
         }
         let template = Arc::new(Template::new(&p));
-        let worker = Worker::new(&p, template, &p.lb, &p.ub, Stopper::new(None), tol.feasibility_tol);
+        let worker = Worker::new(&p, template, &p.lb, &p.ub, Stopper::new(None, None), tol.feasibility_tol);
         Ok(NodeRelaxation { p, worker })
     }
 

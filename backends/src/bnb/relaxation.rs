@@ -96,31 +96,33 @@ pub(crate) struct QpSolution {
     pub iterations: u32,
 }
 
-/// A time limit and a stop flag shared by every solver of a search.
+/// A time limit, the caller's interrupt and a stop flag shared by every solver of a search.
 #[derive(Clone, Debug)]
 pub(crate) struct Stopper {
     flag: Arc<AtomicBool>,
     deadline: Option<Instant>,
+    /// The caller's stop signal ([`crate::SolveOptions::interrupt`]), only read.
+    external: Option<Arc<AtomicBool>>,
 }
 
 impl Stopper {
-    /// A stopper with an optional deadline.
-    pub fn new(deadline: Option<Instant>) -> Self {
-        Stopper { flag: Arc::new(AtomicBool::new(false)), deadline }
+    /// A stopper with an optional deadline and an optional external stop signal.
+    pub fn new(deadline: Option<Instant>, external: Option<Arc<AtomicBool>>) -> Self {
+        Stopper { flag: Arc::new(AtomicBool::new(false)), deadline, external }
     }
 
-    /// True once the deadline passed (the flag then stays set, so every solver sees it).
+    /// True once the deadline passed or the external signal was raised (the own flag then
+    /// stays set, so every solver sees it).
     pub fn is_stopped(&self) -> bool {
         if self.flag.load(Ordering::Relaxed) {
             return true;
         }
-        match self.deadline {
-            Some(d) if Instant::now() >= d => {
-                self.flag.store(true, Ordering::Relaxed);
-                true
-            }
-            _ => false,
+        let raised = self.external.as_ref().is_some_and(|f| f.load(Ordering::Relaxed));
+        let late = self.deadline.is_some_and(|d| Instant::now() >= d);
+        if raised || late {
+            self.flag.store(true, Ordering::Relaxed);
         }
+        raised || late
     }
 }
 

@@ -125,7 +125,7 @@ impl<'a> Search<'a> {
             abs_gap: opts.abs_gap,
         };
         let deadline = opts.time_limit.map(|d| start + d);
-        let stopper = Stopper::new(deadline);
+        let stopper = Stopper::new(deadline, opts.interrupt.clone());
         let template = Arc::new(Template::new(p));
         let threads = opts.threads.max(1);
         let workers: Vec<Worker> = (0..threads)
@@ -447,6 +447,7 @@ impl<'a> Search<'a> {
                 (None, 0) => Status::Infeasible,
                 _ => Status::NumericalError,
             },
+            End::Time if self.opts.interrupted() => Status::Interrupted,
             End::Time => Status::TimeLimit,
             End::Nodes => Status::NodeLimit,
             End::Unbounded(_) => Status::NumericalError,

@@ -1,6 +1,7 @@
 //! HiGHS callbacks: collecting the improving MIP solutions of a run (the outer approximation
-//! refines its cuts at all of them, not only at the final one) and forwarding MIP progress to
-//! the user's [`ProgressCallback`] while HiGHS runs.
+//! refines its cuts at all of them, not only at the final one), forwarding MIP progress to
+//! the user's [`ProgressCallback`] while HiGHS runs, and stopping a run when the caller's
+//! interrupt is raised.
 //!
 //! The state lives in a `Box<Mutex<_>>` owned by the [`super::driver::Highs`] it is registered
 //! with, so its address is stable for as long as HiGHS may call back. The trampoline never
@@ -10,7 +11,8 @@
 use crate::{Progress, ProgressCallback};
 use highs_sys::{HighsCallbackDataIn, HighsCallbackDataOut, HighsInt};
 use std::os::raw::{c_char, c_int, c_void};
-use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 /// Forwarding MIP progress to the user's callback, at most every `every`.
@@ -47,6 +49,9 @@ pub(crate) struct CallbackState {
     pub max_solutions: usize,
     /// Progress forwarding, when the user asked for it.
     pub progress: Option<ProgressHook>,
+    /// The caller's stop signal ([`crate::SolveOptions::interrupt`]): an interrupt callback
+    /// asks HiGHS to stop once it holds `true`.
+    pub interrupt: Option<Arc<AtomicBool>>,
 }
 
 impl CallbackState {
@@ -95,7 +100,7 @@ pub(crate) unsafe extern "C" fn trampoline(
     kind: c_int,
     _message: *const c_char,
     out: *const HighsCallbackDataOut,
-    _input: *mut HighsCallbackDataIn,
+    input: *mut HighsCallbackDataIn,
     user: *mut c_void,
 ) {
     if user.is_null() || out.is_null() {
@@ -105,9 +110,21 @@ pub(crate) unsafe extern "C" fn trampoline(
     // HiGHS runs; `out` is valid for the duration of the call.
     let (state, out) = unsafe { (&*(user as *const Mutex<CallbackState>), &*out) };
     let Ok(mut st) = state.lock() else { return };
-    match kind as HighsInt {
+    let kind = kind as HighsInt;
+    match kind {
         highs_sys::kHighsCallbackMipImprovingSolution => st.on_improving_solution(out),
         highs_sys::kHighsCallbackMipInterrupt => st.on_interrupt(out),
         _ => {}
+    }
+    let interrupt_kind = matches!(
+        kind,
+        highs_sys::kHighsCallbackMipInterrupt
+            | highs_sys::kHighsCallbackSimplexInterrupt
+            | highs_sys::kHighsCallbackIpmInterrupt
+            | highs_sys::kHighsCallbackQpInterrupt
+    );
+    if interrupt_kind && !input.is_null() && st.interrupt.as_ref().is_some_and(|f| f.load(Ordering::Relaxed)) {
+        // SAFETY: HiGHS passes a valid `data_in` to its interrupt callbacks, for the call.
+        unsafe { (*input).user_interrupt = 1 };
     }
 }

@@ -15,7 +15,8 @@ use highs_sys::HighsInt;
 use std::cell::Cell;
 use std::ffi::CStr;
 use std::os::raw::c_void;
-use std::sync::Mutex;
+use std::sync::atomic::AtomicBool;
+use std::sync::{Arc, Mutex};
 
 /// The backend's name, for errors.
 const BACKEND: &str = "highs";
@@ -91,6 +92,24 @@ impl Highs {
                 // SAFETY: live instance.
                 check(unsafe { highs_sys::Highs_startCallback(self.mut_ptr(), kind) }, "Highs_startCallback")?;
             }
+        }
+        Ok(())
+    }
+
+    /// Registers the trampoline (once) and starts the interrupt callbacks of every kind of run
+    /// (MIP, simplex, interior point, QP): HiGHS stops once `flag` holds `true`.
+    pub(crate) fn enable_interrupt(&mut self, flag: Option<Arc<AtomicBool>>) -> Result<(), BackendError> {
+        self.enable_callbacks(false, false)?;
+        self.with_callbacks(|st| st.interrupt = flag);
+        let kinds = [
+            highs_sys::kHighsCallbackMipInterrupt,
+            highs_sys::kHighsCallbackSimplexInterrupt,
+            highs_sys::kHighsCallbackIpmInterrupt,
+            highs_sys::kHighsCallbackQpInterrupt,
+        ];
+        for kind in kinds {
+            // SAFETY: live instance.
+            check(unsafe { highs_sys::Highs_startCallback(self.mut_ptr(), kind) }, "Highs_startCallback")?;
         }
         Ok(())
     }

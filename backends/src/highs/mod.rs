@@ -83,6 +83,9 @@ impl Backend for HighsBackend {
         report.nodes = session.nodes;
         report.iterations = session.iterations;
         report.seconds = session.elapsed();
+        if report.status == Status::TimeLimit && opts.interrupted() {
+            report.status = Status::Interrupted;
+        }
         let mut notes = std::mem::take(&mut session.notes);
         notes.append(&mut report.notes);
         report.notes = notes;
@@ -262,8 +265,12 @@ impl<'a> Session<'a> {
         self.started.elapsed().as_secs_f64()
     }
 
-    /// Seconds left of the time limit (`None` without a limit; may be ≤ 0).
+    /// Seconds left of the time limit (`None` without a limit; may be ≤ 0). None are left once
+    /// the caller's interrupt was raised: every loop then stops as at its time limit.
     pub fn time_left(&self) -> Option<f64> {
+        if self.opts.interrupted() {
+            return Some(0.0);
+        }
         self.opts.time_limit.map(|t| t.as_secs_f64() - self.elapsed())
     }
 
@@ -326,6 +333,10 @@ impl<'a> Session<'a> {
     /// [`Session::run`] with callbacks: improving solutions collected, progress forwarded.
     pub fn run_with(&mut self, built: &mut Built, ctx: &RunContext) -> Result<RunResult, BackendError> {
         let progress = self.opts.progress.clone();
+        let interrupt = self.opts.interrupt.clone();
+        if interrupt.is_some() {
+            built.highs.enable_interrupt(interrupt)?;
+        }
         if built.is_mip && (ctx.collect > 0 || progress.is_some()) {
             built.highs.enable_callbacks(ctx.collect > 0, progress.is_some())?;
             let sign = self.form.user_objective(1.0);

@@ -15,7 +15,8 @@ pub(crate) enum Outcome {
     /// HiGHS (typically its presolve) proved that no finite optimum exists without deciding
     /// which of the two it is; the caller resolves it.
     UnboundedOrInfeasible,
-    /// The time limit was reached.
+    /// The time limit was reached, or the caller's interrupt was raised (the report then says
+    /// `Interrupted`).
     TimeLimit,
     /// The node limit (`mip_max_nodes`) was reached.
     NodeLimit,
@@ -62,7 +63,8 @@ pub(crate) fn classify(raw: HighsInt, node_limit_set: bool) -> Outcome {
         highs_sys::MODEL_STATUS_INFEASIBLE => Outcome::Infeasible,
         highs_sys::MODEL_STATUS_UNBOUNDED => Outcome::Unbounded,
         highs_sys::MODEL_STATUS_UNBOUNDED_OR_INFEASIBLE => Outcome::UnboundedOrInfeasible,
-        highs_sys::MODEL_STATUS_REACHED_TIME_LIMIT => Outcome::TimeLimit,
+        // the interrupt callback answers only the caller's stop signal, a limit like the clock
+        highs_sys::MODEL_STATUS_REACHED_TIME_LIMIT | highs_sys::MODEL_STATUS_REACHED_INTERRUPT => Outcome::TimeLimit,
         highs_sys::MODEL_STATUS_REACHED_SOLUTION_LIMIT if node_limit_set => Outcome::NodeLimit,
         highs_sys::MODEL_STATUS_NOTSET
         | highs_sys::MODEL_STATUS_LOAD_ERROR

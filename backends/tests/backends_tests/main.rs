@@ -17,5 +17,6 @@ mod highs_miqp;
 mod highs_status;
 mod on_off_instances;
 mod perspective;
+mod race;
 mod tighten;
 mod xorshift;

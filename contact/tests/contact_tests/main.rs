@@ -15,6 +15,7 @@ mod level_dive;
 mod plan_problem_set;
 mod priorities;
 mod properties;
+mod race;
 mod reach;
 mod relaxation;
 mod render;

@@ -1,0 +1,209 @@
+//! The race ([`BackendKind::Race`]): every compiled backend solves the same form at once, each
+//! on its own thread(s); the first to decide (optimal, infeasible or unbounded) wins, and the
+//! others are stopped through [`SolveOptions::interrupt`].
+//!
+//! Why: the two backends are strong on different scenes (on the planner's problem set `bnb`
+//! decides the 2-finger lift at its root in a fifth of HiGHS's time, HiGHS the 2-finger pivots
+//! in a third of `bnb`'s), and a machine with two cores can run both for the price of one. The
+//! winner's report is returned as it is (its backend, nodes and bound are the winner's), with
+//! a note naming the winner and how each other backend ended; its verdict is the winner's own
+//! proof, so the race needs no trust beyond the backends'.
+//!
+//! Each entrant gets the caller's options as they are: `threads` is per entrant, a MIP start
+//! goes to both, and a progress callback or a verbose log hears from both, interleaved.
+//!
+//! When no backend decides (every one at a limit, or failed), the report with an incumbent and
+//! the smaller gap is returned (an incumbent beats none, a bound breaks the tie), and the notes
+//! say so. A backend that returns an error loses; the race fails only when every backend does,
+//! with the first error.
+
+use crate::{Backend, BackendError, BackendKind, SolveOptions, SolveReport, Status};
+use mico_dsl::StandardForm;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{mpsc, Arc};
+use std::time::{Duration, Instant};
+
+/// How often the race looks at the caller's own [`SolveOptions::interrupt`] while it waits.
+const POLL: Duration = Duration::from_millis(5);
+
+/// The race over every compiled backend (see the module documentation).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct RaceBackend;
+
+impl RaceBackend {
+    /// The backends that take part: every compiled one.
+    pub fn entrants() -> Vec<BackendKind> {
+        BackendKind::compiled()
+    }
+}
+
+/// A finished entrant.
+struct Finish {
+    kind: BackendKind,
+    result: Result<SolveReport, BackendError>,
+    seconds: f64,
+}
+
+/// True when a report ends the race.
+fn decides(r: &SolveReport) -> bool {
+    r.status.is_decided() || r.status == Status::Unbounded
+}
+
+/// The better of two undecided reports: an incumbent beats none, then the smaller gap, then a
+/// bound beats none; `a` on a tie.
+fn better_undecided<'a>(a: &'a SolveReport, b: &'a SolveReport) -> &'a SolveReport {
+    match (a.has_incumbent(), b.has_incumbent()) {
+        (true, false) => return a,
+        (false, true) => return b,
+        _ => {}
+    }
+    let gap = |r: &SolveReport| r.gap().unwrap_or(f64::INFINITY);
+    if gap(b) < gap(a) || (gap(b) == gap(a) && a.bound.is_none() && b.bound.is_some()) {
+        b
+    } else {
+        a
+    }
+}
+
+fn describe(f: &Finish) -> String {
+    match &f.result {
+        Ok(r) => format!("{} {} after {:.3} s", f.kind, r.status, f.seconds),
+        Err(e) => format!("{} failed after {:.3} s ({e})", f.kind, f.seconds),
+    }
+}
+
+impl Backend for RaceBackend {
+    fn name(&self) -> &'static str {
+        "race"
+    }
+
+    fn solve(&self, form: &StandardForm, opts: &SolveOptions) -> Result<SolveReport, BackendError> {
+        let entrants = Self::entrants();
+        let Some(&only) = entrants.first() else {
+            return Err(BackendError::NotCompiled { backend: "race", feature: BackendKind::Race.feature() });
+        };
+        if entrants.len() == 1 {
+            let mut r = only.instance()?.solve(form, opts)?;
+            r.notes.push(format!("race: {only} is the only compiled backend"));
+            return Ok(r);
+        }
+        let started = Instant::now();
+        let stop = Arc::new(AtomicBool::new(false));
+        let caller_stop = opts.interrupt.clone();
+        if opts.interrupted() {
+            stop.store(true, Ordering::Relaxed);
+        }
+        let entrant_opts = SolveOptions { interrupt: Some(stop.clone()), ..opts.clone() };
+        let mut finishes: Vec<Finish> = Vec::with_capacity(entrants.len());
+        let mut winner: Option<usize> = None;
+        std::thread::scope(|scope| {
+            let (tx, rx) = mpsc::channel::<Finish>();
+            for &kind in &entrants {
+                let tx = tx.clone();
+                let o = &entrant_opts;
+                scope.spawn(move || {
+                    let result = kind.instance().and_then(|b| b.solve(form, o));
+                    // the receiver outlives every sender in this scope
+                    let _ = tx.send(Finish { kind, result, seconds: started.elapsed().as_secs_f64() });
+                });
+            }
+            drop(tx);
+            while finishes.len() < entrants.len() {
+                match rx.recv_timeout(POLL) {
+                    Ok(f) => {
+                        if winner.is_none() && f.result.as_ref().is_ok_and(decides) {
+                            stop.store(true, Ordering::Relaxed);
+                            winner = Some(finishes.len());
+                        }
+                        finishes.push(f);
+                    }
+                    Err(mpsc::RecvTimeoutError::Timeout) => {
+                        if caller_stop.as_ref().is_some_and(|c| c.load(Ordering::Relaxed)) {
+                            stop.store(true, Ordering::Relaxed);
+                        }
+                    }
+                    // every entrant has sent (or its thread panicked, which the scope re-raises)
+                    Err(mpsc::RecvTimeoutError::Disconnected) => break,
+                }
+            }
+        });
+        let others = |keep: usize| -> Vec<String> {
+            finishes.iter().enumerate().filter(|(i, _)| *i != keep).map(|(_, f)| describe(f)).collect()
+        };
+        let pick = winner.or_else(|| {
+            let mut best: Option<usize> = None;
+            for (i, f) in finishes.iter().enumerate() {
+                let Ok(r) = &f.result else { continue };
+                best = match best {
+                    Some(b) => match &finishes[b].result {
+                        Ok(rb) if std::ptr::eq(better_undecided(rb, r), r) => Some(i),
+                        _ => Some(b),
+                    },
+                    None => Some(i),
+                };
+            }
+            best
+        });
+        let Some(i) = pick else {
+            // every entrant failed: the first error
+            let first = finishes.into_iter().map(|f| f.result).find_map(Result::err);
+            return Err(
+                first.unwrap_or(BackendError::NotCompiled { backend: "race", feature: BackendKind::Race.feature() })
+            );
+        };
+        let rest = others(i);
+        let f = finishes.swap_remove(i);
+        let seconds = f.seconds;
+        let kind = f.kind;
+        let mut report = f.result?;
+        let how = if winner.is_some() { "decided first" } else { "holds the better result (no backend decided)" };
+        report.notes.push(format!("race: {kind} {how} after {seconds:.3} s; {}", rest.join("; ")));
+        // the race's own clock: until every entrant has stopped
+        report.seconds = started.elapsed().as_secs_f64();
+        Ok(report)
+    }
+
+    fn relaxation_ranges(
+        &self,
+        form: &StandardForm,
+        queries: &[crate::RangeQuery],
+        opts: &SolveOptions,
+    ) -> Result<(Vec<crate::Range>, crate::TightenStats), BackendError> {
+        // LPs: no race, the first compiled backend (HiGHS when compiled) solves them
+        let first = Self::entrants()
+            .into_iter()
+            .next()
+            .ok_or(BackendError::NotCompiled { backend: "race", feature: BackendKind::Race.feature() })?;
+        first.instance()?.relaxation_ranges(form, queries, opts)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn report(status: Status, objective: Option<f64>, bound: Option<f64>) -> SolveReport {
+        let mut r = SolveReport::empty("x", status);
+        r.objective = objective;
+        r.bound = bound;
+        if objective.is_some() {
+            r.values = Some(vec![]);
+        }
+        r
+    }
+
+    #[test]
+    fn an_undecided_race_keeps_the_incumbent_then_the_smaller_gap() {
+        let none = report(Status::TimeLimit, None, Some(-10.0));
+        let wide = report(Status::TimeLimit, Some(-5.0), Some(-10.0));
+        let narrow = report(Status::TimeLimit, Some(-6.0), Some(-7.0));
+        assert!(std::ptr::eq(better_undecided(&none, &wide), &wide));
+        assert!(std::ptr::eq(better_undecided(&wide, &none), &wide));
+        assert!(std::ptr::eq(better_undecided(&wide, &narrow), &narrow));
+        assert!(std::ptr::eq(better_undecided(&narrow, &wide), &narrow));
+        let bare = report(Status::TimeLimit, None, None);
+        assert!(std::ptr::eq(better_undecided(&bare, &none), &none));
+        assert!(decides(&report(Status::Infeasible, None, None)));
+        assert!(!decides(&report(Status::NodeLimit, Some(1.0), Some(0.0))));
+    }
+}

@@ -1,0 +1,70 @@
+//! The race (`BackendKind::Race`) and the interrupt it stops its losers with
+//! (`SolveOptions::interrupt`): on small random MIQPs the race's verdict and optimum are the
+//! enumeration's, whichever backend wins; a solve whose interrupt is already raised stops at
+//! once on every backend, with status `Interrupted`.
+#![cfg(all(feature = "highs", feature = "clarabel"))]
+
+use crate::bnb_common::{close, enumerate, random_instance};
+use mico_backends::{solve_model, BackendKind, SolveOptions, Status};
+use mico_dsl::{lower, LowerError, LowerOptions};
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+use std::time::Duration;
+
+#[test]
+fn the_race_reaches_the_enumerated_verdict_and_optimum() {
+    let (mut optimal, mut infeasible) = (0, 0);
+    let mut winners = std::collections::BTreeSet::new();
+    for seed in 0..60u64 {
+        let inst = random_instance(seed, 1 + (seed as usize % 8), 1 + (seed as usize % 3), 0.15);
+        let m = &inst.model;
+        let expected = match lower(m, &LowerOptions::plain()) {
+            Ok(l) => enumerate(&l.form).map(|v| l.form.user_objective(v)),
+            Err(LowerError::Infeasible { .. }) => None,
+            Err(e) => panic!("seed {seed}: lowering failed: {e}"),
+        };
+        let r = solve_model(m, BackendKind::Race, &LowerOptions::default(), &SolveOptions::default()).unwrap();
+        match expected {
+            None => {
+                assert_eq!(r.status, Status::Infeasible, "seed {seed}: {:?}", r.notes);
+                infeasible += 1;
+            }
+            Some(best) => {
+                assert_eq!(r.status, Status::Optimal, "seed {seed}: {:?}", r.notes);
+                let got = r.objective.unwrap();
+                assert!(close(got, best, 1e-6), "seed {seed}: race {got} vs enumeration {best} ({:?})", r.notes);
+                assert!(r.check.as_ref().unwrap().passes_relaxed(1e-6), "seed {seed}");
+                optimal += 1;
+            }
+        }
+        // an instance the lowering proves infeasible never reaches the race (the report is the
+        // race's own); the others name their winner
+        match r.notes.iter().find(|n| n.starts_with("race: ")) {
+            Some(note) => {
+                assert!(r.backend == "highs" || r.backend == "bnb", "seed {seed}: backend {}", r.backend);
+                assert!(note.starts_with(&format!("race: {} decided first", r.backend)), "seed {seed}: {note}");
+                winners.insert(r.backend.clone());
+            }
+            None => assert!(r.backend == "race" && r.status == Status::Infeasible, "seed {seed}: {:?}", r.notes),
+        }
+    }
+    eprintln!("race: {optimal} optimal, {infeasible} infeasible, winners {winners:?}");
+    assert!(optimal >= 20 && infeasible >= 3, "{optimal} optimal, {infeasible} infeasible");
+    assert!(!winners.is_empty(), "no instance reached the race");
+}
+
+#[test]
+fn a_raised_interrupt_stops_every_backend_at_once() {
+    // a model that needs branching: the random instance with the most binaries
+    let inst = random_instance(7, 10, 3, 0.0);
+    for kind in [BackendKind::Highs, BackendKind::Bnb, BackendKind::Race] {
+        let opts = SolveOptions {
+            interrupt: Some(Arc::new(AtomicBool::new(true))),
+            time_limit: Some(Duration::from_secs(60)),
+            ..SolveOptions::default()
+        };
+        let r = solve_model(&inst.model, kind, &LowerOptions::default(), &opts).unwrap();
+        assert_eq!(r.status, Status::Interrupted, "{kind}: {:?}", r.notes);
+        assert!(r.seconds < 10.0, "{kind}: {} s", r.seconds);
+    }
+}
