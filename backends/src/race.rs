@@ -12,6 +12,12 @@
 //! Each entrant gets the caller's options as they are: `threads` is per entrant, a MIP start
 //! goes to both, and a progress callback or a verbose log hears from both, interleaved.
 //!
+//! A loser stops at its next check of the signal: `bnb` between the interior-point iterations
+//! of its node solves, HiGHS at its interrupt callbacks (between the simplex iterations of an LP
+//! or QP, and at the MIP solver's limit checks, which its presolve and its node LPs do not
+//! reach). The race waits for every entrant to stop, and its time includes that wait: on the
+//! problem set it is a few milliseconds (BENCHMARKS.md, "The problem set with the race").
+//!
 //! When no backend decides (every one at a limit, or failed), the report with an incumbent and
 //! the smaller gap is returned (an incumbent beats none, a bound breaks the tie), and the notes
 //! say so. A backend that returns an error loses; the race fails only when every backend does,
@@ -78,6 +84,8 @@ impl Backend for RaceBackend {
     }
 
     fn solve(&self, form: &StandardForm, opts: &SolveOptions) -> Result<SolveReport, BackendError> {
+        // options every backend checks: a bad one is the caller's error, not a lost race
+        opts.validate()?;
         let entrants = Self::entrants();
         let Some(&only) = entrants.first() else {
             return Err(BackendError::NotCompiled { backend: "race", feature: BackendKind::Race.feature() });
@@ -102,7 +110,13 @@ impl Backend for RaceBackend {
                 let tx = tx.clone();
                 let o = &entrant_opts;
                 scope.spawn(move || {
-                    let result = kind.instance().and_then(|b| b.solve(form, o));
+                    // a panicking entrant loses (as one returning an error), and the race goes on
+                    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                        kind.instance().and_then(|b| b.solve(form, o))
+                    }))
+                    .unwrap_or_else(|_| {
+                        Err(BackendError::Solver { backend: kind.name(), detail: "the solve panicked".into() })
+                    });
                     // the receiver outlives every sender in this scope
                     let _ = tx.send(Finish { kind, result, seconds: started.elapsed().as_secs_f64() });
                 });
@@ -122,7 +136,7 @@ impl Backend for RaceBackend {
                             stop.store(true, Ordering::Relaxed);
                         }
                     }
-                    // every entrant has sent (or its thread panicked, which the scope re-raises)
+                    // every entrant has sent
                     Err(mpsc::RecvTimeoutError::Disconnected) => break,
                 }
             }

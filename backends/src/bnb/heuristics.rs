@@ -137,8 +137,8 @@ impl Worker {
             let Some(j) = pick else {
                 return self.complete_point(sh, &x, "diving");
             };
-            let near = x[j].round().max(lb[j]).min(ub[j]);
-            let other = if near > x[j] { near - 1.0 } else { near + 1.0 };
+            let values = column_choices(x[j], lb[j], ub[j]);
+            let near = values[0];
             // first try fixing the settled columns together with the pick, then the pick alone
             // (each direction once)
             let mut tries: Vec<Vec<(usize, f64)>> = Vec::new();
@@ -151,7 +151,9 @@ impl Worker {
                 tries.push(batch);
             }
             tries.push(vec![(j, near)]);
-            tries.push(vec![(j, other)]);
+            if let Some(&other) = values.get(1) {
+                tries.push(vec![(j, other)]);
+            }
             let mut solved = None;
             for fix in tries {
                 if fix.iter().any(|&(k, v)| v < lb[k] || v > ub[k]) {
@@ -185,6 +187,26 @@ impl Worker {
         }
         self.complete_point(sh, &x, "diving")
     }
+}
+
+/// The values to try for an integer column at relaxation value `x` within `[lb, ub]`: the
+/// nearest integer in the box, then one on the other side of `x` (or, when `x` is integral or
+/// that side is outside the box, the nearest other integer in the box). An integral `x` at a
+/// side of the box (a binary at 1) thus gets the other side as its second choice.
+pub(crate) fn column_choices(x: f64, lb: f64, ub: f64) -> Vec<f64> {
+    let near = x.round().max(lb).min(ub);
+    let mut out = vec![near];
+    let toward = if x > near {
+        near + 1.0
+    } else if x < near {
+        near - 1.0
+    } else {
+        f64::NAN
+    };
+    if let Some(&other) = [toward, near - 1.0, near + 1.0].iter().find(|&&v| v >= lb && v <= ub && v != near) {
+        out.push(other);
+    }
+    out
 }
 
 /// The next column a dive fixes, and the open columns already (nearly) integral: the least
@@ -222,6 +244,21 @@ fn dive_pick(p: &Problem, lb: &[f64], ub: &[f64], x: &[f64], int_tol: f64) -> (O
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn column_choices_stay_in_the_box_and_offer_the_other_side() {
+        // fractional: nearest, then the other side of x
+        assert_eq!(column_choices(0.3, 0.0, 1.0), vec![0.0, 1.0]);
+        assert_eq!(column_choices(0.7, 0.0, 1.0), vec![1.0, 0.0]);
+        // a binary at a side of the box gets the other side (x + 1 = 2 is outside)
+        assert_eq!(column_choices(1.0, 0.0, 1.0), vec![1.0, 0.0]);
+        assert_eq!(column_choices(0.0, 0.0, 1.0), vec![0.0, 1.0]);
+        // a box narrowed past x: the nearest integer in it, then the next one inside
+        assert_eq!(column_choices(3.2, 5.0, 10.0), vec![5.0, 6.0]);
+        assert_eq!(column_choices(12.0, 5.0, 10.0), vec![10.0, 9.0]);
+        // a fixed column has one value
+        assert_eq!(column_choices(0.4, 1.0, 1.0), vec![1.0]);
+    }
 
     #[test]
     fn the_dive_fixes_the_highest_priority_first_then_the_least_fractional() {

@@ -20,16 +20,27 @@
 //! level dive").
 
 use super::evaluate::{BoxResult, Candidate, Shared, Worker};
+use super::heuristics::{column_choices, MAX_DIVE_SOLVES};
 use super::problem::Problem;
 
-/// One decision of a level: the fixings of each choice, best first.
+/// What a decision chooses among.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) enum Choices {
+    /// An SOS1 group's alternatives, best first; each is a list of `(column, value)`.
+    Group(Vec<Vec<(usize, f64)>>),
+    /// An integer column: its values are worked out when it is fixed, from the box of that
+    /// moment (an earlier decision may have narrowed it), by [`column_choices`].
+    Column(usize),
+}
+
+/// One decision of a level.
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) struct Decision {
     /// How decided the relaxation already is (larger first): a group's largest choice value,
     /// `1 − distance` to the nearest integer for a column.
     pub score: f64,
-    /// The alternatives, best first; each is a list of `(column, value)`.
-    pub choices: Vec<Vec<(usize, f64)>>,
+    /// The alternatives.
+    pub choices: Choices,
 }
 
 fn level_of(p: &Problem, j: usize) -> i32 {
@@ -43,8 +54,7 @@ fn level_of(p: &Problem, j: usize) -> i32 {
 ///   that may be 1 (that member 1, the others 0; valued by the member's `x`), and, for an
 ///   at-most-one group, all members 0 (valued `1 − Σx`).
 /// - Any other open integer column of the level (also a member of a group that spans levels):
-///   its nearest integer within the box, then the integer on the other side when it is in the
-///   box.
+///   the values of [`column_choices`] at the moment it is fixed.
 pub(crate) fn level_decisions(p: &Problem, level: i32, lb: &[f64], ub: &[f64], x: &[f64]) -> Vec<Decision> {
     let mut decisions = Vec::new();
     let mut in_group = vec![false; p.n];
@@ -71,19 +81,14 @@ pub(crate) fn level_decisions(p: &Problem, level: i32, lb: &[f64], ub: &[f64], x
         // stable: equal values keep the members' order
         valued.sort_by(|a, b| b.0.total_cmp(&a.0));
         let score = valued.first().map_or(f64::NEG_INFINITY, |v| v.0);
-        decisions.push(Decision { score, choices: valued.into_iter().map(|v| v.1).collect() });
+        decisions.push(Decision { score, choices: Choices::Group(valued.into_iter().map(|v| v.1).collect()) });
     }
     for &j in &p.int_cols {
         if in_group[j] || level_of(p, j) != level || lb[j] >= ub[j] {
             continue;
         }
         let near = x[j].round().max(lb[j]).min(ub[j]);
-        let other = if near > x[j] { near - 1.0 } else { near + 1.0 };
-        let mut choices = vec![vec![(j, near)]];
-        if other >= lb[j] && other <= ub[j] {
-            choices.push(vec![(j, other)]);
-        }
-        decisions.push(Decision { score: 1.0 - (x[j] - near).abs(), choices });
+        decisions.push(Decision { score: 1.0 - (x[j] - near).abs(), choices: Choices::Column(j) });
     }
     decisions.sort_by(|a, b| b.score.total_cmp(&a.score));
     decisions
@@ -107,11 +112,16 @@ impl Worker {
         decisions: Vec<Decision>,
         lb: &mut [f64],
         ub: &mut [f64],
+        x: &[f64],
     ) -> Option<Vec<usize>> {
         let mut fixed = Vec::new();
         for d in decisions {
             let mut settled = false;
-            for fix in d.choices {
+            let choices = match d.choices {
+                Choices::Group(c) => c,
+                Choices::Column(j) => column_choices(x[j], lb[j], ub[j]).into_iter().map(|v| vec![(j, v)]).collect(),
+            };
+            for fix in choices {
                 if fix.iter().any(|&(k, v)| v < lb[k] || v > ub[k]) {
                     continue;
                 }
@@ -156,14 +166,22 @@ impl Worker {
         let mut lb = lb.to_vec();
         let mut ub = ub.to_vec();
         let mut x = x.to_vec();
-        for level in open_levels(p, &lb, &ub) {
+        let levels = open_levels(p, &lb, &ub);
+        let (mut solves, mut pending) = (0usize, false);
+        for (k, &level) in levels.iter().enumerate() {
             let decisions = level_decisions(p, level, &lb, &ub, &x);
-            let Some(fixed) = self.fix_by_propagation(p, decisions, &mut lb, &mut ub) else {
+            let Some(fixed) = self.fix_by_propagation(p, decisions, &mut lb, &mut ub, &x) else {
                 return Ok(None);
             };
-            if fixed.is_empty() {
+            pending |= !fixed.is_empty();
+            // at most MAX_DIVE_SOLVES relaxations, like the fractional dive: with more levels
+            // than that, the last ones are settled from the same point
+            let last = k + 1 == levels.len();
+            if !pending || (!last && solves + 1 >= MAX_DIVE_SOLVES) {
                 continue;
             }
+            solves += 1;
+            pending = false;
             match self.solve_box(p, &lb, &ub)? {
                 BoxResult::Bounded { bound, x: y, usable: true } => {
                     if sh.tol.prunes(bound, cutoff) {
@@ -202,22 +220,25 @@ mod tests {
         assert_eq!(scores.len(), 4, "{d:?}");
         assert!((scores[0] - 0.9).abs() < 1e-12 && (scores[1] - 0.7).abs() < 1e-12, "{scores:?}");
         assert!((scores[2] - 0.6).abs() < 1e-12 && (scores[3] - 0.5).abs() < 1e-12, "{scores:?}");
-        assert_eq!(d[0].choices, vec![vec![(7, 1.0)], vec![(7, 0.0)]]);
-        assert_eq!(d[1].choices, vec![vec![(3, 0.0), (4, 1.0)], vec![(3, 1.0), (4, 0.0)]]);
-        assert_eq!(d[2].choices, vec![vec![(5, 1.0)], vec![(5, 0.0)]]);
+        assert_eq!(d[0].choices, Choices::Column(7));
+        assert_eq!(d[1].choices, Choices::Group(vec![vec![(3, 0.0), (4, 1.0)], vec![(3, 1.0), (4, 0.0)]]));
+        assert_eq!(d[2].choices, Choices::Column(5));
         // group A: column 0 (0.5), then column 1 and none of them (both 0: the members first);
         // column 2 cannot be 1
         assert_eq!(
             d[3].choices,
-            vec![
+            Choices::Group(vec![
                 vec![(0, 1.0), (1, 0.0), (2, 0.0)],
                 vec![(0, 0.0), (1, 1.0), (2, 0.0)],
                 vec![(0, 0.0), (1, 0.0), (2, 0.0)]
-            ]
+            ])
         );
         // level 1: column 6 (in the spanning group, 0.4 from 0) before column 8 (0.5)
         let d1 = level_decisions(&p, 1, &lb, &ub, &x);
-        assert_eq!(d1.iter().map(|d| d.choices[0][0].0).collect::<Vec<_>>(), vec![6, 8]);
+        assert_eq!(
+            d1.iter().map(|d| d.choices.clone()).collect::<Vec<_>>(),
+            vec![Choices::Column(6), Choices::Column(8)]
+        );
         // a fixed group and fixed columns are no decisions
         let (mut lb2, mut ub2) = (lb.clone(), ub.clone());
         for j in [3, 4, 7] {

@@ -97,7 +97,8 @@ impl Highs {
     }
 
     /// Registers the trampoline (once) and starts the interrupt callbacks of every kind of run
-    /// (MIP, simplex, interior point, QP): HiGHS stops once `flag` holds `true`.
+    /// (MIP, simplex, interior point, QP): once `flag` holds `true`, HiGHS stops at its next
+    /// callback (a MIP only at its limit checks, which its presolve and node LPs do not make).
     pub(crate) fn enable_interrupt(&mut self, flag: Option<Arc<AtomicBool>>) -> Result<(), BackendError> {
         self.enable_callbacks(false, false)?;
         self.with_callbacks(|st| st.interrupt = flag);

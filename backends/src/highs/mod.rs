@@ -449,7 +449,7 @@ impl<'a> Session<'a> {
                     Status::Infeasible
                 }
                 Outcome::TimeLimit => {
-                    self.notes.push(format!("{prefix} was undecided at the time limit"));
+                    self.notes.push(format!("{prefix} was undecided at the time limit (or the caller's interrupt)"));
                     Status::TimeLimit
                 }
                 Outcome::NodeLimit => {

@@ -26,8 +26,15 @@ pub(crate) fn relaxation_ranges(
     h.set_option("primal_feasibility_tolerance", opts.feasibility_tol)?;
     // Presolve would rebuild the reduced LP after every bound change and lose the basis.
     h.set_option("presolve", "off")?;
+    if opts.interrupt.is_some() {
+        h.enable_interrupt(opts.interrupt.clone())?;
+    }
     let mut costs = vec![0.0; h.num_cols()];
     ranges_by_sides(form, queries, deadline, |case, j, sign| {
+        if opts.interrupted() {
+            // the caller stopped the solve: the rest is unknown, as after the deadline
+            return Ok(SideValue::Unknown);
+        }
         for &(k, v) in case {
             h.change_col_bounds(k, v, v)?;
         }

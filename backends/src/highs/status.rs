@@ -85,6 +85,8 @@ mod tests {
         assert_eq!(classify(highs_sys::MODEL_STATUS_UNBOUNDED, false), Outcome::Unbounded);
         assert_eq!(classify(highs_sys::MODEL_STATUS_REACHED_TIME_LIMIT, true), Outcome::TimeLimit);
         assert_eq!(classify(highs_sys::MODEL_STATUS_REACHED_SOLUTION_LIMIT, true), Outcome::NodeLimit);
+        // only the caller's interrupt triggers HiGHS's user interrupt: a limit, like the clock
+        assert_eq!(classify(highs_sys::MODEL_STATUS_REACHED_INTERRUPT, false), Outcome::TimeLimit);
         assert_eq!(
             classify(highs_sys::MODEL_STATUS_REACHED_SOLUTION_LIMIT, false),
             Outcome::Numerical("solution limit reached")

@@ -16,7 +16,7 @@ fn opts(level_dive: bool) -> SolveOptions {
 
 #[test]
 fn random_models_with_priorities_reach_the_enumerated_optimum_either_way() {
-    let mut decided = 0;
+    let (mut decided, mut found) = (0, 0);
     for seed in 0..120u64 {
         let mut rng = Rng::seeded(seed ^ 0x1E7E1);
         let nb = 2 + (rng.next() * 8.0) as usize;
@@ -33,6 +33,10 @@ fn random_models_with_priorities_reach_the_enumerated_optimum_either_way() {
         };
         for level_dive in [true, false] {
             let r = solve_model(m, BackendKind::Bnb, &LowerOptions::default(), &opts(level_dive)).unwrap();
+            let by_level_dive =
+                r.notes.iter().any(|n| n.starts_with("incumbents found by:") && n.contains("level dive"));
+            assert!(level_dive || !by_level_dive, "seed {seed}: a level dive ran while off");
+            found += usize::from(by_level_dive);
             match expected {
                 None => assert_eq!(r.status, Status::Infeasible, "seed {seed} level dive {level_dive}"),
                 Some(best) => {
@@ -44,5 +48,8 @@ fn random_models_with_priorities_reach_the_enumerated_optimum_either_way() {
             }
         }
     }
+    eprintln!("{decided} feasible instances, {found} incumbents found by the level dive");
     assert!(decided >= 60, "only {decided} feasible instances");
+    // the heuristic is exercised, not merely switched on
+    assert!(found >= 10, "the level dive found only {found} incumbents");
 }

@@ -1,7 +1,8 @@
 //! The race (`BackendKind::Race`) and the interrupt it stops its losers with
 //! (`SolveOptions::interrupt`): on small random MIQPs the race's verdict and optimum are the
-//! enumeration's, whichever backend wins; a solve whose interrupt is already raised stops at
-//! once on every backend, with status `Interrupted`.
+//! enumeration's, whichever backend wins; a solve whose interrupt is raised before it starts,
+//! or during a long MIP run (a single HiGHS run, so HiGHS's own callback must stop it), stops on
+//! every backend with status `Interrupted`.
 #![cfg(all(feature = "highs", feature = "clarabel"))]
 
 use crate::bnb_common::{close, enumerate, random_instance};
@@ -51,6 +52,60 @@ fn the_race_reaches_the_enumerated_verdict_and_optimum() {
     eprintln!("race: {optimal} optimal, {infeasible} infeasible, winners {winners:?}");
     assert!(optimal >= 20 && infeasible >= 3, "{optimal} optimal, {infeasible} infeasible");
     assert!(!winners.is_empty(), "no instance reached the race");
+}
+
+/// A market-split instance (Cornuéjols and Dawande): 4 equality rows over 30 binaries with
+/// random weights in 0..100 and right-hand sides half the row sums, the violations penalised.
+/// Such instances take branch-and-bound solvers minutes; its objective is linear, so HiGHS
+/// solves it in a single MIP run.
+fn market_split() -> mico_dsl::Model {
+    use mico_dsl::{LinExpr, LinearConstraint, Model, VarSpec};
+    let mut rng = crate::xorshift::Rng::seeded(20261218);
+    let mut m = Model::new("market_split");
+    let x: Vec<_> = (0..30).map(|j| m.add_var(VarSpec::binary().named(format!("x{j}"))).unwrap()).collect();
+    let mut cost = LinExpr::new();
+    for i in 0..4 {
+        let (mut row, mut total) = (LinExpr::new(), 0.0);
+        for &v in &x {
+            let a = (rng.next() * 100.0).floor();
+            row += a * v;
+            total += a;
+        }
+        let over = m.add_var(VarSpec::continuous(0.0, f64::INFINITY).named(format!("over{i}"))).unwrap();
+        let under = m.add_var(VarSpec::continuous(0.0, f64::INFINITY).named(format!("under{i}"))).unwrap();
+        m.add(LinearConstraint::equals(row - over + under, (total / 2.0).floor())).unwrap();
+        cost += over + under;
+    }
+    m.minimize(cost).unwrap();
+    m
+}
+
+#[test]
+fn an_interrupt_raised_during_a_mip_run_stops_it() {
+    let m = market_split();
+    for kind in [BackendKind::Highs, BackendKind::Bnb, BackendKind::Race] {
+        let flag = Arc::new(AtomicBool::new(false));
+        let raiser = {
+            let flag = flag.clone();
+            std::thread::spawn(move || {
+                std::thread::sleep(Duration::from_millis(300));
+                flag.store(true, std::sync::atomic::Ordering::Relaxed);
+            })
+        };
+        let opts = SolveOptions {
+            interrupt: Some(flag),
+            time_limit: Some(Duration::from_secs(60)),
+            ..SolveOptions::default()
+        };
+        let r = solve_model(&m, kind, &LowerOptions::default(), &opts).unwrap();
+        raiser.join().unwrap();
+        assert_eq!(r.status, Status::Interrupted, "{kind}: {:?}", r.notes);
+        // stopped soon after the signal, not at the 60 s limit
+        assert!(r.seconds < 20.0, "{kind}: stopped after {} s", r.seconds);
+        if let (Some(o), Some(b)) = (r.objective, r.bound) {
+            assert!(b <= o + 1e-9, "{kind}: bound {b} above the objective {o}");
+        }
+    }
 }
 
 #[test]
