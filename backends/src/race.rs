@@ -15,8 +15,8 @@
 //! A loser stops at its next check of the signal: `bnb` between the interior-point iterations
 //! of its node solves, HiGHS at its interrupt callbacks (between the simplex iterations of an LP
 //! or QP, and at the MIP solver's limit checks, which its presolve and its node LPs do not
-//! reach). The race waits for every entrant to stop, and its time includes that wait: on the
-//! problem set it is a few milliseconds (BENCHMARKS.md, "The problem set with the race").
+//! reach). The race waits for every entrant to stop, and its time includes that wait: 1–20 ms
+//! on four scenes of the problem set (BENCHMARKS.md, "The problem set with the race").
 //!
 //! When no backend decides (every one at a limit, or failed), the report with an incumbent and
 //! the smaller gap is returned (an incumbent beats none, a bound breaks the tie), and the notes

@@ -231,3 +231,27 @@ fn bench_prints_the_bounds_of_each_scene_and_formulation() {
         "{stdout}"
     );
 }
+
+#[test]
+fn solve_races_both_backends_by_default_and_names_the_winner() {
+    let compiled = mico::backends::BackendKind::compiled();
+    let scene = root().join("contact/scenes/block_slide_1f.toml");
+    let o = mico(&["solve", scene.to_str().unwrap(), "--time-limit", "30"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = String::from_utf8_lossy(&o.stdout);
+    let field =
+        |name: &str| out.lines().find_map(|l| l.strip_prefix(name).map(|v| v.trim().to_string())).unwrap_or_default();
+    assert_eq!(field("status"), "optimal", "{out}");
+    let backend = field("backend");
+    if compiled.len() < 2 {
+        // one backend: it is the default, and there is no race
+        assert_eq!(backend, compiled[0].name(), "{out}");
+        assert!(field("race").is_empty(), "{out}");
+        return;
+    }
+    assert!(backend == "highs" || backend == "bnb", "{out}");
+    let race = field("race");
+    assert!(race.starts_with(&format!("{backend} decided first after ")), "{out}");
+    let loser = if backend == "highs" { "bnb" } else { "highs" };
+    assert!(race.contains(&format!("{loser} ")), "{out}");
+}
