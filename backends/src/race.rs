@@ -43,6 +43,20 @@ impl RaceBackend {
     }
 }
 
+/// How the race's note in a report begins.
+const NOTE_PREFIX: &str = "race: ";
+
+/// The race's account of a report it returned (who won, how the others ended), `None` for a
+/// report that did not come from a race.
+pub fn summary(report: &SolveReport) -> Option<&str> {
+    report.notes.iter().find_map(|n| n.strip_prefix(NOTE_PREFIX))
+}
+
+/// The error when no backend is compiled in.
+fn nothing_compiled() -> BackendError {
+    BackendError::NotCompiled { backend: "race", feature: BackendKind::Race.feature() }
+}
+
 /// A finished entrant.
 struct Finish {
     kind: BackendKind,
@@ -88,16 +102,15 @@ impl Backend for RaceBackend {
         opts.validate()?;
         let entrants = Self::entrants();
         let Some(&only) = entrants.first() else {
-            return Err(BackendError::NotCompiled { backend: "race", feature: BackendKind::Race.feature() });
+            return Err(nothing_compiled());
         };
         if entrants.len() == 1 {
             let mut r = only.instance()?.solve(form, opts)?;
-            r.notes.push(format!("race: {only} is the only compiled backend"));
+            r.notes.push(format!("{NOTE_PREFIX}{only} is the only compiled backend"));
             return Ok(r);
         }
         let started = Instant::now();
         let stop = Arc::new(AtomicBool::new(false));
-        let caller_stop = opts.interrupt.clone();
         if opts.interrupted() {
             stop.store(true, Ordering::Relaxed);
         }
@@ -132,7 +145,7 @@ impl Backend for RaceBackend {
                         finishes.push(f);
                     }
                     Err(mpsc::RecvTimeoutError::Timeout) => {
-                        if caller_stop.as_ref().is_some_and(|c| c.load(Ordering::Relaxed)) {
+                        if opts.interrupted() {
                             stop.store(true, Ordering::Relaxed);
                         }
                     }
@@ -145,25 +158,17 @@ impl Backend for RaceBackend {
             finishes.iter().enumerate().filter(|(i, _)| *i != keep).map(|(_, f)| describe(f)).collect()
         };
         let pick = winner.or_else(|| {
-            let mut best: Option<usize> = None;
-            for (i, f) in finishes.iter().enumerate() {
-                let Ok(r) = &f.result else { continue };
-                best = match best {
-                    Some(b) => match &finishes[b].result {
-                        Ok(rb) if std::ptr::eq(better_undecided(rb, r), r) => Some(i),
-                        _ => Some(b),
-                    },
-                    None => Some(i),
-                };
-            }
-            best
+            finishes
+                .iter()
+                .enumerate()
+                .filter_map(|(i, f)| f.result.as_ref().ok().map(|r| (i, r)))
+                .reduce(|a, b| if std::ptr::eq(better_undecided(a.1, b.1), b.1) { b } else { a })
+                .map(|(i, _)| i)
         });
         let Some(i) = pick else {
             // every entrant failed: the first error
             let first = finishes.into_iter().map(|f| f.result).find_map(Result::err);
-            return Err(
-                first.unwrap_or(BackendError::NotCompiled { backend: "race", feature: BackendKind::Race.feature() })
-            );
+            return Err(first.unwrap_or_else(nothing_compiled));
         };
         let rest = others(i);
         let f = finishes.swap_remove(i);
@@ -171,7 +176,7 @@ impl Backend for RaceBackend {
         let kind = f.kind;
         let mut report = f.result?;
         let how = if winner.is_some() { "decided first" } else { "holds the better result (no backend decided)" };
-        report.notes.push(format!("race: {kind} {how} after {seconds:.3} s; {}", rest.join("; ")));
+        report.notes.push(format!("{NOTE_PREFIX}{kind} {how} after {seconds:.3} s; {}", rest.join("; ")));
         // the race's own clock: until every entrant has stopped
         report.seconds = started.elapsed().as_secs_f64();
         Ok(report)
@@ -184,10 +189,7 @@ impl Backend for RaceBackend {
         opts: &SolveOptions,
     ) -> Result<(Vec<crate::Range>, crate::TightenStats), BackendError> {
         // LPs: no race, the first compiled backend (HiGHS when compiled) solves them
-        let first = Self::entrants()
-            .into_iter()
-            .next()
-            .ok_or(BackendError::NotCompiled { backend: "race", feature: BackendKind::Race.feature() })?;
+        let first = Self::entrants().into_iter().next().ok_or_else(nothing_compiled)?;
         first.instance()?.relaxation_ranges(form, queries, opts)
     }
 }

@@ -28,7 +28,7 @@ pub fn run(a: Args) -> CliResult {
     let fmt = |x: Option<f64>| x.map(|v| format!("{v:.10e}")).unwrap_or_else(|| "-".into());
     println!("instance   {}", a.file.display());
     println!("backend    {}", r.backend);
-    if let Some(race) = r.notes.iter().find_map(|n| n.strip_prefix("race: ")) {
+    if let Some(race) = mico::backends::race::summary(&r) {
         println!("race       {race}");
     }
     println!("status     {}", r.status);

@@ -244,7 +244,7 @@ pub fn run(a: Args) -> CliResult {
     let fmt = |x: Option<f64>| x.map(|v| format!("{v:.6e}")).unwrap_or_else(|| "-".into());
     println!("scene      {}", scene.name());
     println!("backend    {}", s.backend);
-    if let Some(race) = plan.report.notes.iter().find_map(|n| n.strip_prefix("race: ")) {
+    if let Some(race) = mico::backends::race::summary(&plan.report) {
         println!("race       {race}");
     }
     println!("model      {} columns ({} integer), {} rows", plan.size.0, plan.size.1, plan.size.2);

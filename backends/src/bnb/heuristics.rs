@@ -155,10 +155,9 @@ impl Worker {
                 tries.push(vec![(j, other)]);
             }
             let mut solved = None;
+            // every value tried is within the box: rounded ones are clamped into it, and
+            // `column_choices` offers only values inside
             for fix in tries {
-                if fix.iter().any(|&(k, v)| v < lb[k] || v > ub[k]) {
-                    continue;
-                }
                 let mut tlb = lb.clone();
                 let mut tub = ub.clone();
                 let seeds: Vec<usize> = fix.iter().map(|f| f.0).collect();

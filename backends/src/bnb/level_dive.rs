@@ -104,8 +104,8 @@ fn open_levels(p: &Problem, lb: &[f64], ub: &[f64]) -> Vec<i32> {
 
 impl Worker {
     /// Fixes the decisions in order, each to its first choice that propagation accepts
-    /// (see the module documentation). Returns the columns fixed, or `None` when a decision
-    /// has no choice left.
+    /// (see the module documentation). Returns whether anything was fixed, or `None` when a
+    /// decision has no choice left.
     fn fix_by_propagation(
         &mut self,
         p: &Problem,
@@ -113,8 +113,8 @@ impl Worker {
         lb: &mut [f64],
         ub: &mut [f64],
         x: &[f64],
-    ) -> Option<Vec<usize>> {
-        let mut fixed = Vec::new();
+    ) -> Option<bool> {
+        let mut fixed = false;
         for d in decisions {
             let mut settled = false;
             let choices = match d.choices {
@@ -140,7 +140,7 @@ impl Worker {
                 if self.prop.run(p, &mut tlb, &mut tub, Some(&cols)).is_ok() {
                     lb.copy_from_slice(&tlb);
                     ub.copy_from_slice(&tub);
-                    fixed.extend(cols);
+                    fixed = true;
                     settled = true;
                     break;
                 }
@@ -173,7 +173,7 @@ impl Worker {
             let Some(fixed) = self.fix_by_propagation(p, decisions, &mut lb, &mut ub, &x) else {
                 return Ok(None);
             };
-            pending |= !fixed.is_empty();
+            pending |= fixed;
             // at most MAX_DIVE_SOLVES relaxations, like the fractional dive: with more levels
             // than that, the last ones are settled from the same point
             let last = k + 1 == levels.len();
