@@ -10,7 +10,8 @@
 //!   relaxations, which solves the true MIQP.
 //!
 //! - `race` ([`BackendKind::Race`]): every compiled backend at once, each on its own thread;
-//!   the first to decide wins and stops the others (see [`race`]).
+//!   the first to decide wins and stops the others, and they share incumbents on the way
+//!   (see [`race`] and [`exchange`]).
 //!
 //! The backend is chosen at run time among those compiled in:
 //!
@@ -24,6 +25,7 @@
 #![warn(missing_docs)]
 
 pub mod error;
+pub mod exchange;
 pub mod options;
 pub mod race;
 pub mod report;

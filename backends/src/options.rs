@@ -140,6 +140,10 @@ pub struct SolveOptions {
     /// [`crate::Status::Interrupted`]. The race ([`crate::BackendKind::Race`]) stops its losers
     /// with it.
     pub interrupt: Option<Arc<AtomicBool>>,
+    /// Incumbents shared with other solves of the same form running at once (the race gives
+    /// its entrants one): the solve publishes the feasible points it finds and adopts a
+    /// published one that beats its own. Ignored when the exchange serves another form.
+    pub exchange: Option<Arc<crate::exchange::IncumbentExchange>>,
 }
 
 impl SolveOptions {
@@ -164,6 +168,7 @@ impl Default for SolveOptions {
             highs: HighsSettings::default(),
             bnb: BnbSettings::default(),
             interrupt: None,
+            exchange: None,
         }
     }
 }
@@ -183,6 +188,7 @@ impl std::fmt::Debug for SolveOptions {
             .field("highs", &self.highs)
             .field("bnb", &self.bnb)
             .field("interrupt", &self.interrupt.as_ref().map(|f| f.load(Ordering::Relaxed)))
+            .field("exchange", &self.exchange.as_ref().map(|e| e.generation()))
             .finish()
     }
 }

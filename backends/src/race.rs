@@ -9,8 +9,18 @@
 //! a note naming the winner and how each other backend ended; its verdict is the winner's own
 //! proof, so the race needs no trust beyond the backends'.
 //!
-//! Each entrant gets the caller's options as they are: `threads` is per entrant, a MIP start
-//! goes to both, and a progress callback or a verbose log hears from both, interleaved.
+//! **The entrants share incumbents** through an [`IncumbentExchange`] (the caller's, when its
+//! options carry one for this form, else the race's own; see [`crate::exchange`]): each
+//! publishes every feasible point it finds, and adopts a published point that beats its own,
+//! `bnb` between node batches (as its cutoff), HiGHS at the start of an outer-approximation
+//! round (as the MIP start, with tangents there). On the 2-finger in-place rotation `bnb`
+//! takes HiGHS's first-round optimum as its cutoff and decides in 45 nodes instead of 78
+//! (BENCHMARKS.md, "Sharing incumbents in the race"). The verdict is still the winner's own
+//! proof: its bound against a point the exchange checked against the form.
+//!
+//! Each entrant gets the caller's options otherwise as they are: `threads` is per entrant, a
+//! MIP start goes to both, and a progress callback or a verbose log hears from both,
+//! interleaved.
 //!
 //! A loser stops at its next check of the signal: `bnb` between the interior-point iterations
 //! of its node solves, HiGHS at its interrupt callbacks (between the simplex iterations of an LP
@@ -23,6 +33,7 @@
 //! say so. A backend that returns an error loses; the race fails only when every backend does,
 //! with the first error.
 
+use crate::exchange::IncumbentExchange;
 use crate::{Backend, BackendError, BackendKind, SolveOptions, SolveReport, Status};
 use mico_dsl::StandardForm;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -114,7 +125,12 @@ impl Backend for RaceBackend {
         if opts.interrupted() {
             stop.store(true, Ordering::Relaxed);
         }
-        let entrant_opts = SolveOptions { interrupt: Some(stop.clone()), ..opts.clone() };
+        // the caller's exchange when it gives one for this form, else the race's own
+        let exchange = match &opts.exchange {
+            Some(e) if e.serves(form) => e.clone(),
+            _ => Arc::new(IncumbentExchange::new(form, opts.feasibility_tol, opts.bnb.integrality_tol)),
+        };
+        let entrant_opts = SolveOptions { interrupt: Some(stop.clone()), exchange: Some(exchange), ..opts.clone() };
         let mut finishes: Vec<Finish> = Vec::with_capacity(entrants.len());
         let mut winner: Option<usize> = None;
         std::thread::scope(|scope| {

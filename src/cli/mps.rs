@@ -31,6 +31,9 @@ pub fn run(a: Args) -> CliResult {
     if let Some(race) = mico::backends::race::summary(&r) {
         println!("race       {race}");
     }
+    if let Some(shared) = mico::backends::exchange::summary(&r) {
+        println!("shared     {shared}");
+    }
     println!("status     {}", r.status);
     println!("objective  {}", fmt(r.objective));
     println!("bound      {}", fmt(r.bound));

@@ -247,6 +247,9 @@ pub fn run(a: Args) -> CliResult {
     if let Some(race) = mico::backends::race::summary(&plan.report) {
         println!("race       {race}");
     }
+    if let Some(shared) = mico::backends::exchange::summary(&plan.report) {
+        println!("shared     {shared}");
+    }
     println!("model      {} columns ({} integer), {} rows", plan.size.0, plan.size.1, plan.size.2);
     println!("status     {}", s.status.as_str());
     println!("objective  {}", fmt(s.objective));

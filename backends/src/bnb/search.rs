@@ -23,6 +23,7 @@ use super::parallel::evaluate_batch;
 use super::problem::Problem;
 use super::relaxation::{RelaxationMode, Stopper, Template};
 use super::tree::{Node, Tree};
+use crate::exchange::IncumbentExchange;
 use crate::options::SolveOptions;
 use crate::report::Status;
 use std::collections::BTreeMap;
@@ -105,6 +106,12 @@ pub(crate) struct Search<'a> {
     notes: Vec<String>,
     /// `+1` / `−1`: minimisation-form values to the model's sense (for notes).
     sign: f64,
+    /// Incumbents shared with other solves of the form ([`SolveOptions::exchange`]).
+    exchange: Option<Arc<IncumbentExchange>>,
+    /// The newest exchange generation looked at.
+    exchange_seen: u64,
+    /// Points adopted from the exchange, by publisher.
+    adopted: BTreeMap<&'static str, u64>,
 }
 
 impl<'a> Search<'a> {
@@ -177,7 +184,60 @@ impl<'a> Search<'a> {
             found_by: BTreeMap::new(),
             notes: Vec::new(),
             sign,
+            exchange: None,
+            exchange_seen: 0,
+            adopted: BTreeMap::new(),
         })
+    }
+
+    /// Shares incumbents through `exchange` (which the caller has checked serves this form):
+    /// every incumbent found is published, and a published point that beats the incumbent is
+    /// adopted between batches.
+    pub fn share_with(&mut self, exchange: Option<Arc<IncumbentExchange>>) {
+        self.exchange = exchange;
+    }
+
+    /// Publishes an incumbent's form columns (the perspective cones' columns are this
+    /// backend's own).
+    fn publish(&mut self, c: &Candidate) {
+        let Some(ex) = &self.exchange else { return };
+        let cols = self.p.perspective.form_cols.min(c.x.len());
+        if let Some(generation) = ex.publish(&c.x[..cols], "bnb") {
+            // our own point: nothing to adopt up to here (a better one would have been kept)
+            self.exchange_seen = self.exchange_seen.max(generation);
+        }
+    }
+
+    /// Adopts the exchange's newest point when it beats the incumbent. The point was checked
+    /// against the form by the exchange; it is checked again here against this backend's own
+    /// tolerances, and repaired by the fixed-integer QP when it misses them.
+    fn adopt_shared(&mut self) -> Result<(), String> {
+        let Some(ex) = self.exchange.clone() else { return Ok(()) };
+        let Some(shared) = ex.newer_than(self.exchange_seen) else { return Ok(()) };
+        self.exchange_seen = shared.generation;
+        let inc = self.inc_value();
+        if shared.from == "bnb" || shared.cost >= inc - self.tol.prune_tol(inc) {
+            return Ok(());
+        }
+        let p = self.p;
+        let x = if !p.perspective.is_empty() && shared.x.len() == p.perspective.form_cols {
+            p.perspective.extend_point(&shared.x, &p.ub)
+        } else {
+            shared.x
+        };
+        let found = {
+            let sh = shared!(self);
+            self.workers[0].complete_point(&sh, &x, "exchange")?
+        };
+        let s = self.workers[0].take_stats();
+        self.stats.add(&s);
+        if let Some(c) = found {
+            if c.value < self.inc_value() {
+                *self.adopted.entry(shared.from).or_insert(0) += 1;
+                self.offer(c);
+            }
+        }
+        Ok(())
     }
 
     fn inc_value(&self) -> f64 {
@@ -209,6 +269,9 @@ impl<'a> Search<'a> {
         let first = self.incumbent.is_none();
         *self.found_by.entry(c.source).or_insert(0) += 1;
         let marker = if c.source == "relaxation" { '*' } else { 'H' };
+        if c.source != "exchange" {
+            self.publish(&c);
+        }
         self.incumbent = Some(c);
         if first {
             self.tree.incumbent_found();
@@ -380,6 +443,7 @@ impl<'a> Search<'a> {
     /// Runs the loop.
     pub fn run(mut self) -> Result<SearchResult, String> {
         let end = loop {
+            self.adopt_shared()?;
             let inc = self.inc_value();
             if self.incumbent.is_some() && self.tol.prunes(self.global_bound(), inc) {
                 break End::Gap;
@@ -487,6 +551,9 @@ impl<'a> Search<'a> {
         if !self.found_by.is_empty() {
             let parts: Vec<String> = self.found_by.iter().map(|(k, v)| format!("{k} {v}")).collect();
             self.notes.push(format!("incumbents found by: {}", parts.join(", ")));
+        }
+        if let Some(note) = crate::exchange::adoption_note(&self.adopted, "as the incumbent") {
+            self.notes.push(note);
         }
         SearchResult {
             status,

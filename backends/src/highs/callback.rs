@@ -1,13 +1,15 @@
 //! HiGHS callbacks: collecting the improving MIP solutions of a run (the outer approximation
 //! refines its cuts at all of them, not only at the final one), forwarding MIP progress to
 //! the user's [`ProgressCallback`] while HiGHS runs, and stopping a run when the caller's
-//! interrupt is raised.
+//! interrupt is raised, and publishing each improving solution to the race's exchange of
+//! incumbents ([`crate::exchange`]) the moment HiGHS finds it.
 //!
 //! The state lives in a `Box<Mutex<_>>` owned by the [`super::driver::Highs`] it is registered
 //! with, so its address is stable for as long as HiGHS may call back. The trampoline never
 //! panics across the C boundary: it ignores null pointers and a poisoned lock, and runs the
 //! user's callback under `catch_unwind`.
 
+use crate::exchange::IncumbentExchange;
 use crate::{Progress, ProgressCallback};
 use highs_sys::{HighsCallbackDataIn, HighsCallbackDataOut, HighsInt};
 use std::os::raw::{c_char, c_int, c_void};
@@ -52,16 +54,28 @@ pub(crate) struct CallbackState {
     /// The caller's stop signal ([`crate::SolveOptions::interrupt`]): an interrupt callback
     /// asks HiGHS to stop once it holds `true`.
     pub interrupt: Option<Arc<AtomicBool>>,
+    /// Where improving solutions are published, with the number of leading HiGHS columns that
+    /// are the form's.
+    pub exchange: Option<(Arc<IncumbentExchange>, usize)>,
 }
 
 impl CallbackState {
     fn on_improving_solution(&mut self, out: &HighsCallbackDataOut) {
-        if self.max_solutions == 0 || out.mip_solution.is_null() || out.mip_solution_size <= 0 {
+        if out.mip_solution.is_null() || out.mip_solution_size <= 0 {
             return;
         }
         let len = usize::try_from(out.mip_solution_size).unwrap_or(0);
         // SAFETY: HiGHS passes `mip_solution_size` values at `mip_solution`, valid for the call.
         let sol = unsafe { std::slice::from_raw_parts(out.mip_solution, len) };
+        if let Some((ex, cols)) = &self.exchange {
+            if *cols <= len {
+                // the exchange checks the point against the form and keeps it only if better
+                let _ = ex.publish(&sol[..*cols], super::NAME);
+            }
+        }
+        if self.max_solutions == 0 {
+            return;
+        }
         if self.solutions.len() >= self.max_solutions {
             self.solutions.remove(0);
         }

@@ -46,12 +46,14 @@ pub(crate) mod ranges;
 pub(crate) mod status;
 pub(crate) mod tangent_cuts;
 
+use crate::exchange::IncumbentExchange;
 use crate::{Backend, BackendError, Progress, SolveOptions, SolveReport, Status};
 use callback::ProgressHook;
 use driver::Highs;
 use mico_dsl::StandardForm;
 use milp::{build, Built, ObjectiveSpec};
 use status::Outcome;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// The backend's run-time name.
@@ -189,6 +191,9 @@ pub(crate) struct Session<'a> {
     /// tightened by [`Session::tighten_tolerance`] when HiGHS's LP tolerances keep its dual
     /// bound from closing the gap.
     pub feas_tol: f64,
+    /// Incumbents shared with other solves of this form ([`SolveOptions::exchange`], when it
+    /// serves this form).
+    pub exchange: Option<Arc<IncumbentExchange>>,
 }
 
 /// What one HiGHS run produced.
@@ -257,6 +262,7 @@ impl<'a> Session<'a> {
             iterations: 0,
             notes: Vec::new(),
             feas_tol: opts.feasibility_tol,
+            exchange: opts.exchange.clone().filter(|e| e.serves(form)),
         })
     }
 
@@ -337,13 +343,15 @@ impl<'a> Session<'a> {
         if interrupt.is_some() {
             built.highs.enable_interrupt(interrupt)?;
         }
-        if built.is_mip && (ctx.collect > 0 || progress.is_some()) {
-            built.highs.enable_callbacks(ctx.collect > 0, progress.is_some())?;
+        let share = self.exchange.clone().filter(|_| built.is_mip);
+        if built.is_mip && (ctx.collect > 0 || progress.is_some() || share.is_some()) {
+            built.highs.enable_callbacks(ctx.collect > 0 || share.is_some(), progress.is_some())?;
             let sign = self.form.user_objective(1.0);
-            let (nodes_before, scale) = (self.nodes, built.scale);
+            let (nodes_before, scale, form_cols) = (self.nodes, built.scale, built.n);
             built.highs.with_callbacks(|st| {
                 st.solutions.clear();
                 st.max_solutions = ctx.collect;
+                st.exchange = share.map(|e| (e, form_cols));
                 st.progress = progress.map(|callback| ProgressHook {
                     callback,
                     started: self.started,

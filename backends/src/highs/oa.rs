@@ -31,7 +31,7 @@
 //! even the tightest tolerance cannot close the bracket, the status is
 //! [`Status::NumericalError`] with the bracket, not optimal.
 
-use super::milp::{add_cut, build, ObjectiveSpec};
+use super::milp::{add_cut, build, Built, ObjectiveSpec};
 use super::status::Outcome;
 use super::tangent_cuts::{initial_points, inner_interval, Epigraph};
 use super::{gap_closed, RunContext, RunResult, Session, NAME};
@@ -46,6 +46,33 @@ const POOL_PER_ROUND: usize = 8;
 pub(crate) const MIN_FEAS_TOL: f64 = 1e-9;
 /// Fixed-integer QPs solved per round at most (distinct integer assignments, best first).
 const QP_PER_ROUND: usize = 4;
+
+/// Adds a tangent at every square whose approximation at one of `points` is short of the
+/// square by more than a share of the gap budget (and more than HiGHS's tolerance can explain);
+/// returns how many.
+fn add_cuts_at(
+    built: &mut Built,
+    epis: &mut [Epigraph],
+    points: &[Vec<f64>],
+    budget: f64,
+    feas_tol: f64,
+) -> Result<usize, BackendError> {
+    let share = 1e-3 * budget / epis.len().max(1) as f64;
+    let mut added = 0usize;
+    for p in points {
+        for e in epis.iter_mut() {
+            let s = e.inner(p).clamp(e.lo, e.hi);
+            let short = s * s - e.approximation(s, e.switch(p));
+            let noise = 2.0 * feas_tol * (1.0 + 2.0 * s.abs());
+            if e.weight * short > share.max(e.weight * noise) && !e.has_point(s) {
+                add_cut(&mut built.highs, e, s)?;
+                e.points.push(s);
+                added += 1;
+            }
+        }
+    }
+    Ok(added)
+}
 
 /// The linearised objective at a point (each `t` at its smallest value under the cuts).
 fn surrogate_value(form: &StandardForm, epis: &[Epigraph], x: &[f64]) -> f64 {
@@ -120,6 +147,9 @@ pub(crate) fn solve(session: &mut Session<'_>) -> Result<SolveReport, BackendErr
     let mut status: Option<Status> = None;
     let (mut rounds, mut cuts_added, mut qp_solves, mut qp_improved) = (0usize, 0usize, 0usize, 0usize);
     let max_rounds = settings.max_oa_rounds.max(1);
+    // The newest exchange generation looked at, and the points adopted from it by publisher.
+    let mut exchange_seen = 0u64;
+    let mut adopted: std::collections::BTreeMap<&'static str, u64> = std::collections::BTreeMap::new();
     // The smallest feasibility tolerance this solve may ask HiGHS for.
     let mut tolerance_floor = MIN_FEAS_TOL;
 
@@ -133,6 +163,19 @@ pub(crate) fn solve(session: &mut Session<'_>) -> Result<SolveReport, BackendErr
             break;
         }
         rounds += 1;
+        if let Some(shared) = session.exchange.as_ref().and_then(|ex| ex.newer_than(exchange_seen)) {
+            // A point another solve of this form found (the exchange checked it against the
+            // form): the MIP start when it beats ours, and tangents there, so that this round's
+            // bound is tight where the incumbent is.
+            exchange_seen = shared.generation;
+            if shared.from != NAME && best.as_ref().is_none_or(|b| shared.cost < b.cost) {
+                let budget = opts.abs_gap.max(opts.rel_gap * shared.cost.abs().max(1e-10));
+                cuts_added +=
+                    add_cuts_at(&mut built, &mut epis, std::slice::from_ref(&shared.x), budget, session.feas_tol)?;
+                best = Some(Incumbent { cost: shared.cost, x: shared.x });
+                *adopted.entry(shared.from).or_insert(0) += 1;
+            }
+        }
         session.configure(&mut built, rel, abs)?;
         if is_mip {
             match &best {
@@ -279,6 +322,11 @@ pub(crate) fn solve(session: &mut Session<'_>) -> Result<SolveReport, BackendErr
                 best_bound.map_or("none".to_string(), |b| format!("{b:.9e}"))
             ));
         }
+        if let (Some(ex), Some(b)) = (&session.exchange, &best) {
+            if let Some(g) = ex.publish(&b.x, NAME) {
+                exchange_seen = exchange_seen.max(g);
+            }
+        }
         if opts.verbose {
             eprintln!(
                 "highs OA round {rounds} ({:.3}s): MILP `{}` surrogate {:.9e} true {:.9e} best {:.9e} bound {} cuts {}",
@@ -333,20 +381,7 @@ pub(crate) fn solve(session: &mut Session<'_>) -> Result<SolveReport, BackendErr
                 ));
             }
         }
-        let share = 1e-3 * budget / epis.len().max(1) as f64;
-        let mut added = 0usize;
-        for p in &new_points {
-            for e in epis.iter_mut() {
-                let s = e.inner(p).clamp(e.lo, e.hi);
-                let short = s * s - e.approximation(s, e.switch(p));
-                let noise = 2.0 * session.feas_tol * (1.0 + 2.0 * s.abs());
-                if e.weight * short > share.max(e.weight * noise) && !e.has_point(s) {
-                    add_cut(&mut built.highs, e, s)?;
-                    e.points.push(s);
-                    added += 1;
-                }
-            }
-        }
+        let added = add_cuts_at(&mut built, &mut epis, &new_points, budget, session.feas_tol)?;
         cuts_added += added;
         if is_mip {
             let k = session.objective_scale_for(upper);
@@ -433,6 +468,9 @@ pub(crate) fn solve(session: &mut Session<'_>) -> Result<SolveReport, BackendErr
         note.push_str(&format!("; final gap {g:.3e}"));
     }
     session.notes.push(note);
+    if let Some(note) = crate::exchange::adoption_note(&adopted, "as a round's MIP start") {
+        session.notes.push(note);
+    }
     Ok(report)
 }
 

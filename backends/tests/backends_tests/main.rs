@@ -12,6 +12,7 @@ mod bnb_level_dive;
 mod bnb_options;
 mod bnb_perspective;
 mod disjunction_bounds;
+mod exchange;
 mod highs_instances;
 mod highs_miqp;
 mod highs_status;
