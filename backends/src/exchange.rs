@@ -4,14 +4,24 @@
 //!
 //! Why: the two backends find good points and prove bounds on different scenes. HiGHS's
 //! first outer-approximation round often has the optimal plan long before either backend has a
-//! proof, and `bnb` prunes far more of its tree once it holds that plan as its cutoff (on the
-//! in-place rotation, 38 nodes instead of 78 with the optimum given as the start).
+//! proof, and `bnb` prunes far more of its tree once it holds that plan as its cutoff: in the
+//! race on the 2-finger in-place rotation it adopts HiGHS's plan and decides in 45 nodes
+//! instead of 78 (BENCHMARKS.md, "Sharing incumbents in the race").
 //!
 //! **Soundness.** The exchange keeps a point only after checking it against the form (bounds,
-//! integrality, rows and SOS1 sets, within the publisher's tolerances) and evaluating the
-//! form's own objective there, so an adopting backend's verdict rests on a point that is
-//! feasible for the form: its proof of optimality is its own bound against that point's cost,
-//! as with any incumbent it found itself.
+//! integrality, rows and SOS1 sets, within the exchange's own tolerances, see
+//! [`point_is_feasible`]) and evaluating the form's own objective there. An adopting backend
+//! checks the point again at its own tolerances (`bnb` repairs it by its fixed-integer QP when
+//! it misses them; HiGHS rounds and clips it as it does its own points, and skips it when it
+//! still misses them), so its verdict rests on a point feasible for the form at the solve's
+//! tolerances: its proof of optimality is its own bound against that point's cost, as with any
+//! incumbent it found itself.
+//!
+//! **Who publishes and adopts.** `bnb` publishes every incumbent and adopts between node
+//! batches. HiGHS publishes every improving MIP solution of a MIP run (from its callback, the
+//! moment it finds it) and the best point of each outer-approximation round, and adopts at the
+//! start of each round; a linear-cost MIP (one run, no rounds) only publishes, and a model
+//! without integer columns (one LP or QP) neither publishes nor adopts.
 //!
 //! ```
 //! use mico_backends::exchange::IncumbentExchange;
@@ -35,6 +45,7 @@
 //! ```
 
 use mico_dsl::{GroupKind, StandardForm};
+use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 
@@ -48,7 +59,7 @@ pub fn summary(report: &crate::SolveReport) -> Option<&str> {
 }
 
 /// The note a backend adds after adopting points, counted by publisher; `None` for none.
-pub(crate) fn adoption_note(adopted: &std::collections::BTreeMap<&'static str, u64>, how: &str) -> Option<String> {
+pub(crate) fn adoption_note(adopted: &BTreeMap<&'static str, u64>, how: &str) -> Option<String> {
     if adopted.is_empty() {
         return None;
     }
@@ -80,9 +91,9 @@ pub struct IncumbentExchange {
 }
 
 impl IncumbentExchange {
-    /// An empty exchange for `form`. A point is kept when every bound and row holds within
-    /// `feasibility_tol` (relative to the row's size, as `bnb` measures it) and every integer
-    /// column is within `integrality_tol` of an integer.
+    /// An empty exchange for (a copy of) `form`. A point is kept when [`point_is_feasible`]
+    /// holds at `feasibility_tol` and `integrality_tol`; the race uses the solve's
+    /// [`crate::SolveOptions::feasibility_tol`] and [`crate::BnbSettings::integrality_tol`].
     pub fn new(form: &StandardForm, feasibility_tol: f64, integrality_tol: f64) -> Self {
         IncumbentExchange {
             form: Arc::new(form.clone()),
@@ -134,37 +145,59 @@ impl IncumbentExchange {
         self.best.lock().ok()?.clone()
     }
 
-    /// Bounds, integrality, rows and SOS1 sets of the form at `x`.
+    /// Bounds, integrality, rows and SOS1 sets of the form at `x`, at this exchange's
+    /// tolerances.
     fn is_feasible(&self, x: &[f64]) -> bool {
-        let f = &*self.form;
-        let tol = self.feasibility_tol;
-        if x.len() != f.num_cols() || x.iter().any(|v| !v.is_finite()) {
-            return false;
-        }
-        let columns_ok = f.columns.iter().zip(x).all(|(c, &v)| {
-            let scale = v.abs().max(1.0);
-            c.lb - v <= tol * scale
-                && v - c.ub <= tol * scale
-                && (!c.integer || (v - v.round()).abs() <= self.integrality_tol)
-        });
-        let rows_ok = f.rows.iter().all(|r| {
-            let mut scale = r.coeffs.iter().map(|&(j, a)| (a * x[j]).abs()).sum::<f64>().max(1.0);
-            for b in [r.lb, r.ub] {
-                if b.is_finite() {
-                    scale = scale.max(b.abs());
-                }
-            }
-            r.violation(x) <= tol * scale
-        });
-        let sets_ok = f.sos1.iter().all(|s| {
-            let on = s.columns.iter().filter(|&&j| x[j].abs() > self.integrality_tol).count();
-            match s.kind {
-                GroupKind::AtMostOne => on <= 1,
-                GroupKind::ExactlyOne => on == 1,
-            }
-        });
-        columns_ok && rows_ok && sets_ok
+        point_is_feasible(&self.form, x, self.feasibility_tol, self.integrality_tol)
     }
+}
+
+/// True when `x` (one value per column of `form`) meets every column bound within
+/// `feasibility_tol·max(1, |x_j|)`, puts every integer column within `integrality_tol` of an
+/// integer, meets every row within `feasibility_tol` times the row's size (the largest of 1,
+/// its finite sides and `Σ|a_j x_j|`, as `bnb` measures it), and has at most one (exactly one)
+/// nonzero in every at-most-one (exactly-one) SOS1 set. A column index outside `x` (a
+/// malformed form) makes the point infeasible rather than a panic.
+pub fn point_is_feasible(form: &StandardForm, x: &[f64], feasibility_tol: f64, integrality_tol: f64) -> bool {
+    let tol = feasibility_tol;
+    if x.len() != form.num_cols() || x.iter().any(|v| !v.is_finite()) {
+        return false;
+    }
+    let columns_ok = form.columns.iter().zip(x).all(|(c, &v)| {
+        let scale = v.abs().max(1.0);
+        c.lb - v <= tol * scale && v - c.ub <= tol * scale && (!c.integer || (v - v.round()).abs() <= integrality_tol)
+    });
+    let rows_ok = form.rows.iter().all(|r| {
+        let mut activity = 0.0;
+        let mut scale = 0.0f64;
+        for &(j, a) in &r.coeffs {
+            let Some(&v) = x.get(j) else { return false };
+            activity += a * v;
+            scale += (a * v).abs();
+        }
+        scale = scale.max(1.0);
+        for b in [r.lb, r.ub] {
+            if b.is_finite() {
+                scale = scale.max(b.abs());
+            }
+        }
+        (r.lb - activity).max(activity - r.ub) <= tol * scale
+    });
+    let sets_ok = form.sos1.iter().all(|s| {
+        let mut on = 0usize;
+        for &j in &s.columns {
+            match x.get(j) {
+                Some(v) if v.abs() > integrality_tol => on += 1,
+                Some(_) => {}
+                None => return false,
+            }
+        }
+        match s.kind {
+            GroupKind::AtMostOne => on <= 1,
+            GroupKind::ExactlyOne => on == 1,
+        }
+    });
+    columns_ok && rows_ok && sets_ok
 }
 
 #[cfg(test)]
@@ -172,38 +205,66 @@ mod tests {
     use super::*;
     use mico_dsl::{lower, Group, LinExpr, LinearConstraint, LowerOptions, Model, VarSpec};
 
-    /// Columns a, b (exactly one), x ∈ [0, 4] with x ≤ 4a; cost (x − 3)².
-    fn pick_one() -> StandardForm {
+    /// Columns a, b (exactly one), x ∈ [0, 4] with x ≤ 4a, and c, a binary in no row or set;
+    /// cost (x − 3)². Without `group_row`, the exactly-one set has no row of its own, so a
+    /// point can break the set alone.
+    fn pick_one(group_row: bool) -> StandardForm {
         let mut m = Model::new("pick");
         let a = m.add_var(VarSpec::binary().named("a")).unwrap();
         let b = m.add_var(VarSpec::binary().named("b")).unwrap();
         let x = m.add_var(VarSpec::continuous(0.0, 4.0).named("x")).unwrap();
+        m.add_var(VarSpec::binary().named("c")).unwrap();
         m.add(Group::exactly_one([a, b])).unwrap();
         m.add(LinearConstraint::leq(1.0 * x - 4.0 * a, 0.0)).unwrap();
         m.minimize((LinExpr::term(x, 1.0) + LinExpr::constant(-3.0)).square()).unwrap();
-        let form = lower(&m, &LowerOptions::default()).unwrap().form;
-        assert_eq!(form.num_cols(), 3);
+        let mut form = lower(&m, &LowerOptions::default()).unwrap().form;
+        assert_eq!((form.num_cols(), form.sos1.len()), (4, 1));
+        if !group_row {
+            // the set's own row a + b = 1
+            form.rows.retain(|r| r.coeffs != [(0, 1.0), (1, 1.0)]);
+            assert_eq!(form.rows.len(), 1, "only x − 4a ≤ 0 is left");
+        }
         form
     }
 
     #[test]
+    fn each_check_rejects_on_its_own() {
+        let form = pick_one(false);
+        let ok = |x: &[f64]| point_is_feasible(&form, x, 1e-7, 1e-6);
+        assert!(ok(&[1.0, 0.0, 2.0, 0.0]));
+        assert!(!ok(&[1.0, 1.0, 0.0, 0.0]), "two of an exactly-one set (no row says so)");
+        assert!(!ok(&[0.0, 0.0, 0.0, 0.0]), "none of an exactly-one set (no row says so)");
+        assert!(!ok(&[1.0, 0.0, 2.0, 0.5]), "c fractional, in no row or set");
+        assert!(!ok(&[1.0, 0.0, -0.5, 0.0]), "x below its bound, the row x − 4a ≤ 0 holds");
+        assert!(!ok(&[0.0, 1.0, 1e-5, 0.0]), "x ≤ 4a = 0 broken by 1e-5, within x's bounds");
+        assert!(ok(&[0.0, 1.0, 5e-8, 0.0]), "… and met within 1e-7");
+        assert!(!ok(&[1.0, 0.0, f64::NAN, 0.0]), "not a number");
+        assert!(!ok(&[1.0, 0.0, 2.0]), "too short");
+    }
+
+    #[test]
+    fn a_malformed_form_makes_a_point_infeasible_not_a_panic() {
+        let mut form = pick_one(true);
+        form.sos1[0].columns.push(9);
+        assert!(!point_is_feasible(&form, &[1.0, 0.0, 2.0, 0.0], 1e-7, 1e-6));
+        let mut form = pick_one(true);
+        form.rows[0].coeffs.push((9, 1.0));
+        assert!(!point_is_feasible(&form, &[1.0, 0.0, 2.0, 0.0], 1e-7, 1e-6));
+    }
+
+    #[test]
     fn keeps_only_feasible_improving_points_and_counts_them() {
-        let form = pick_one();
+        let form = pick_one(true);
         let ex = IncumbentExchange::new(&form, 1e-7, 1e-6);
         assert_eq!(ex.generation(), 0);
-        assert_eq!(ex.publish(&[1.0, 1.0, 0.0], "t"), None, "two of an exactly-one set");
-        assert_eq!(ex.publish(&[0.0, 0.0, 0.0], "t"), None, "none of an exactly-one set");
-        assert_eq!(ex.publish(&[0.5, 0.5, 0.0], "t"), None, "fractional");
-        assert_eq!(ex.publish(&[0.0, 1.0, 1.0], "t"), None, "row x ≤ 4a broken");
-        assert_eq!(ex.publish(&[1.0, 0.0, 4.5], "t"), None, "x above its bound");
-        assert_eq!(ex.publish(&[1.0, 0.0, f64::NAN], "t"), None, "not a number");
-        assert_eq!(ex.publish(&[1.0, 0.0], "t"), None, "too short");
-        assert_eq!(ex.publish(&[0.0, 1.0, 0.0], "t"), Some(1), "cost 9");
+        assert_eq!(ex.publish(&[0.0, 1.0, 1.0, 0.0], "t"), None, "row x ≤ 4a broken");
+        assert_eq!(ex.generation(), 0);
+        assert_eq!(ex.publish(&[0.0, 1.0, 0.0, 0.0], "t"), Some(1), "cost 9");
         assert_eq!(ex.generation(), 1);
-        assert_eq!(ex.publish(&[1.0, 0.0, 2.0], "u"), Some(2), "cost 1");
-        assert_eq!(ex.publish(&[1.0, 0.0, 4.0], "t"), None, "cost 1 is no improvement on cost 1");
+        assert_eq!(ex.publish(&[1.0, 0.0, 2.0, 1.0], "u"), Some(2), "cost 1");
+        assert_eq!(ex.publish(&[1.0, 0.0, 4.0, 0.0], "t"), None, "cost 1 is no improvement on cost 1");
         let p = ex.newer_than(1).unwrap();
-        assert_eq!((p.cost, p.from, p.generation), (1.0, "u", 2));
+        assert_eq!((p.cost, p.from, p.generation, p.x), (1.0, "u", 2, vec![1.0, 0.0, 2.0, 1.0]));
         assert!(ex.newer_than(2).is_none());
         assert!(ex.serves(&form));
         let mut other = form.clone();
@@ -213,11 +274,15 @@ mod tests {
 
     #[test]
     fn a_row_holds_within_its_relative_tolerance() {
-        let form = pick_one();
-        let ex = IncumbentExchange::new(&form, 1e-7, 1e-6);
-        // x − 4a ≤ 0 off by 2e-7 on a row of size 4: within 1e-7 · 4
-        assert_eq!(ex.publish(&[1.0, 0.0, 4.0 + 2e-7], "t"), Some(1));
-        let ex = IncumbentExchange::new(&form, 1e-7, 1e-6);
-        assert_eq!(ex.publish(&[1.0, 0.0, 4.0 + 1e-5], "t"), None);
+        let form = pick_one(true);
+        // x − 4a ≤ 0 at a = 1: the row's size is |x| + |4a| = 8, so x = 4 + 6e-7 (6e-7 over,
+        // within 1e-7 · 8) passes and x = 4 + 9e-7 does not; x's bound is widened to 5 so that
+        // only the row decides
+        let mut wide = form.clone();
+        wide.columns[2].ub = 5.0;
+        assert!(point_is_feasible(&wide, &[1.0, 0.0, 4.0 + 6e-7, 0.0], 1e-7, 1e-6));
+        assert!(!point_is_feasible(&wide, &[1.0, 0.0, 4.0 + 9e-7, 0.0], 1e-7, 1e-6));
+        let ex = IncumbentExchange::new(&wide, 1e-7, 1e-6);
+        assert_eq!(ex.publish(&[1.0, 0.0, 4.0 + 6e-7, 0.0], "t"), Some(1));
     }
 }

@@ -141,8 +141,9 @@ pub struct SolveOptions {
     /// with it.
     pub interrupt: Option<Arc<AtomicBool>>,
     /// Incumbents shared with other solves of the same form running at once (the race gives
-    /// its entrants one): the solve publishes the feasible points it finds and adopts a
-    /// published one that beats its own. Ignored when the exchange serves another form.
+    /// its entrants one): the solve publishes feasible points it finds and adopts a published
+    /// one that beats its own (which points and when: [`crate::exchange`]). Ignored when the
+    /// exchange serves another form.
     pub exchange: Option<Arc<crate::exchange::IncumbentExchange>>,
 }
 

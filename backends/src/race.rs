@@ -10,10 +10,10 @@
 //! proof, so the race needs no trust beyond the backends'.
 //!
 //! **The entrants share incumbents** through an [`IncumbentExchange`] (the caller's, when its
-//! options carry one for this form, else the race's own; see [`crate::exchange`]): each
-//! publishes every feasible point it finds, and adopts a published point that beats its own,
-//! `bnb` between node batches (as its cutoff), HiGHS at the start of an outer-approximation
-//! round (as the MIP start, with tangents there). On the 2-finger in-place rotation `bnb`
+//! options carry one for this form, else the race's own; see [`crate::exchange`] for which
+//! points each publishes and when): each adopts a published point that beats its own, `bnb`
+//! between node batches (as its cutoff), HiGHS at the start of an outer-approximation round
+//! (as the MIP start, with tangents there). On the 2-finger in-place rotation `bnb`
 //! takes HiGHS's first-round optimum as its cutoff and decides in 45 nodes instead of 78
 //! (BENCHMARKS.md, "Sharing incumbents in the race"). The verdict is still the winner's own
 //! proof: its bound against a point the exchange checked against the form.

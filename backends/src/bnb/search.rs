@@ -216,7 +216,7 @@ impl<'a> Search<'a> {
         let Some(shared) = ex.newer_than(self.exchange_seen) else { return Ok(()) };
         self.exchange_seen = shared.generation;
         let inc = self.inc_value();
-        if shared.from == "bnb" || shared.cost >= inc - self.tol.prune_tol(inc) {
+        if shared.cost >= inc - self.tol.prune_tol(inc) {
             return Ok(());
         }
         let p = self.p;
@@ -234,6 +234,10 @@ impl<'a> Search<'a> {
         if let Some(c) = found {
             if c.value < self.inc_value() {
                 *self.adopted.entry(shared.from).or_insert(0) += 1;
+                // a repair by the fixed-integer QP can beat the published point: share it back
+                if c.value < shared.cost - self.tol.prune_tol(shared.cost) {
+                    self.publish(&c);
+                }
                 self.offer(c);
             }
         }
@@ -443,7 +447,6 @@ impl<'a> Search<'a> {
     /// Runs the loop.
     pub fn run(mut self) -> Result<SearchResult, String> {
         let end = loop {
-            self.adopt_shared()?;
             let inc = self.inc_value();
             if self.incumbent.is_some() && self.tol.prunes(self.global_bound(), inc) {
                 break End::Gap;
@@ -454,6 +457,10 @@ impl<'a> Search<'a> {
             if self.stopper.is_stopped() {
                 break End::Time;
             }
+            // a point another solve published: adopted before the next batch is chosen, so
+            // the batch is pruned against it (a gap it closes ends the loop next time round)
+            self.adopt_shared()?;
+            let inc = self.inc_value();
             let mut k = self.workers.len();
             if let Some(limit) = self.opts.node_limit {
                 if self.nodes >= limit {

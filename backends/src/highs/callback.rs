@@ -69,8 +69,10 @@ impl CallbackState {
         let sol = unsafe { std::slice::from_raw_parts(out.mip_solution, len) };
         if let Some((ex, cols)) = &self.exchange {
             if *cols <= len {
-                // the exchange checks the point against the form and keeps it only if better
-                let _ = ex.publish(&sol[..*cols], super::NAME);
+                // the exchange checks the point against the form and keeps it only if better;
+                // nothing may unwind into HiGHS
+                let point = &sol[..*cols];
+                let _ = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| ex.publish(point, super::NAME)));
             }
         }
         if self.max_solutions == 0 {

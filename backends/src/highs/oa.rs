@@ -34,9 +34,11 @@
 use super::milp::{add_cut, build, Built, ObjectiveSpec};
 use super::status::Outcome;
 use super::tangent_cuts::{initial_points, inner_interval, Epigraph};
-use super::{gap_closed, RunContext, RunResult, Session, NAME};
+use super::{clean_point, gap_closed, RunContext, RunResult, Session, NAME};
+use crate::exchange::{adoption_note, point_is_feasible};
 use crate::{BackendError, SolveReport, Status};
 use mico_dsl::StandardForm;
+use std::collections::BTreeMap;
 
 /// Improving MILP solutions collected per round (cuts are added at all of them).
 const POOL_PER_ROUND: usize = 8;
@@ -149,7 +151,7 @@ pub(crate) fn solve(session: &mut Session<'_>) -> Result<SolveReport, BackendErr
     let max_rounds = settings.max_oa_rounds.max(1);
     // The newest exchange generation looked at, and the points adopted from it by publisher.
     let mut exchange_seen = 0u64;
-    let mut adopted: std::collections::BTreeMap<&'static str, u64> = std::collections::BTreeMap::new();
+    let mut adopted: BTreeMap<&'static str, u64> = BTreeMap::new();
     // The smallest feasibility tolerance this solve may ask HiGHS for.
     let mut tolerance_floor = MIN_FEAS_TOL;
 
@@ -164,15 +166,19 @@ pub(crate) fn solve(session: &mut Session<'_>) -> Result<SolveReport, BackendErr
         }
         rounds += 1;
         if let Some(shared) = session.exchange.as_ref().and_then(|ex| ex.newer_than(exchange_seen)) {
-            // A point another solve of this form found (the exchange checked it against the
-            // form): the MIP start when it beats ours, and tangents there, so that this round's
-            // bound is tight where the incumbent is.
+            // A point published for this form (possibly one of HiGHS's own improving solutions
+            // that the round's pool missed): the MIP start when it beats ours by more than
+            // HiGHS's tolerances move a cost, and tangents there, so that this round's bound is
+            // tight where the incumbent is. It is rounded and clipped as HiGHS's own points are
+            // and must then meet this solve's tolerances, whatever the exchange's were.
             exchange_seen = shared.generation;
-            if shared.from != NAME && best.as_ref().is_none_or(|b| shared.cost < b.cost) {
-                let budget = opts.abs_gap.max(opts.rel_gap * shared.cost.abs().max(1e-10));
-                cuts_added +=
-                    add_cuts_at(&mut built, &mut epis, std::slice::from_ref(&shared.x), budget, session.feas_tol)?;
-                best = Some(Incumbent { cost: shared.cost, x: shared.x });
+            let x = clean_point(form, &shared.x, opts.feasibility_tol);
+            let cost = form.objective_value(&x);
+            let better = best.as_ref().is_none_or(|b| cost < b.cost - bound_slack(b.cost));
+            if better && point_is_feasible(form, &x, opts.feasibility_tol, opts.feasibility_tol) {
+                let budget = opts.abs_gap.max(opts.rel_gap * cost.abs().max(1e-10));
+                cuts_added += add_cuts_at(&mut built, &mut epis, std::slice::from_ref(&x), budget, session.feas_tol)?;
+                best = Some(Incumbent { cost, x });
                 *adopted.entry(shared.from).or_insert(0) += 1;
             }
         }
@@ -468,7 +474,7 @@ pub(crate) fn solve(session: &mut Session<'_>) -> Result<SolveReport, BackendErr
         note.push_str(&format!("; final gap {g:.3e}"));
     }
     session.notes.push(note);
-    if let Some(note) = crate::exchange::adoption_note(&adopted, "as a round's MIP start") {
+    if let Some(note) = adoption_note(&adopted, "as a round's MIP start") {
         session.notes.push(note);
     }
     Ok(report)
