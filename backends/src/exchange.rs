@@ -55,7 +55,7 @@ pub(crate) const NOTE_PREFIX: &str = "exchange: ";
 /// A backend's account of the points it adopted from an exchange ("adopted 1 from highs"),
 /// `None` when it adopted none.
 pub fn summary(report: &crate::SolveReport) -> Option<&str> {
-    report.notes.iter().find_map(|n| n.strip_prefix(NOTE_PREFIX))
+    report.note_after(NOTE_PREFIX)
 }
 
 /// The note a backend adds after adopting points, counted by publisher; `None` for none.

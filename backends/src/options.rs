@@ -148,6 +148,12 @@ pub struct SolveOptions {
 }
 
 impl SolveOptions {
+    /// [`SolveOptions::exchange`] when it serves `form`, the only exchange a solve of `form`
+    /// may publish to or adopt from.
+    pub fn exchange_for(&self, form: &mico_dsl::StandardForm) -> Option<Arc<crate::exchange::IncumbentExchange>> {
+        self.exchange.clone().filter(|e| e.serves(form))
+    }
+
     /// True once [`SolveOptions::interrupt`] was raised.
     pub fn interrupted(&self) -> bool {
         self.interrupt.as_ref().is_some_and(|f| f.load(Ordering::Relaxed))

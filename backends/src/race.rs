@@ -60,7 +60,7 @@ const NOTE_PREFIX: &str = "race: ";
 /// The race's account of a report it returned (who won, how the others ended), `None` for a
 /// report that did not come from a race.
 pub fn summary(report: &SolveReport) -> Option<&str> {
-    report.notes.iter().find_map(|n| n.strip_prefix(NOTE_PREFIX))
+    report.note_after(NOTE_PREFIX)
 }
 
 /// The error when no backend is compiled in.
@@ -126,10 +126,9 @@ impl Backend for RaceBackend {
             stop.store(true, Ordering::Relaxed);
         }
         // the caller's exchange when it gives one for this form, else the race's own
-        let exchange = match &opts.exchange {
-            Some(e) if e.serves(form) => e.clone(),
-            _ => Arc::new(IncumbentExchange::new(form, opts.feasibility_tol, opts.bnb.integrality_tol)),
-        };
+        let exchange = opts
+            .exchange_for(form)
+            .unwrap_or_else(|| Arc::new(IncumbentExchange::new(form, opts.feasibility_tol, opts.bnb.integrality_tol)));
         let entrant_opts = SolveOptions { interrupt: Some(stop.clone()), exchange: Some(exchange), ..opts.clone() };
         let mut finishes: Vec<Finish> = Vec::with_capacity(entrants.len());
         let mut winner: Option<usize> = None;

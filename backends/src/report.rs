@@ -83,6 +83,12 @@ pub struct SolveReport {
 }
 
 impl SolveReport {
+    /// The rest of the first note that begins with `prefix` (how the race and the exchange
+    /// find their own notes again).
+    pub fn note_after(&self, prefix: &str) -> Option<&str> {
+        self.notes.iter().find_map(|n| n.strip_prefix(prefix))
+    }
+
     /// A report with nothing but a backend and a status.
     pub fn empty(backend: &str, status: Status) -> Self {
         SolveReport {

@@ -1,6 +1,6 @@
 //! `mico mps FILE.mps [--backend highs|bnb] [--time-limit S] [--gap G] [--threads N] [--json OUT.json]`
 
-use super::solver_args::SolverArgs;
+use super::solver_args::{print_race_lines, SolverArgs};
 use super::CliResult;
 use mico::backends::{solve_model, Status};
 use mico::dsl::io::read_mps_file;
@@ -28,12 +28,7 @@ pub fn run(a: Args) -> CliResult {
     let fmt = |x: Option<f64>| x.map(|v| format!("{v:.10e}")).unwrap_or_else(|| "-".into());
     println!("instance   {}", a.file.display());
     println!("backend    {}", r.backend);
-    if let Some(race) = mico::backends::race::summary(&r) {
-        println!("race       {race}");
-    }
-    if let Some(shared) = mico::backends::exchange::summary(&r) {
-        println!("shared     {shared}");
-    }
+    print_race_lines(&r);
     println!("status     {}", r.status);
     println!("objective  {}", fmt(r.objective));
     println!("bound      {}", fmt(r.bound));

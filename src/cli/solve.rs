@@ -3,7 +3,7 @@
 //! [--symmetry on|off|lex] [--priorities on|off] [--force-hull on|off] [--disjunctions bigm|hull]
 //! [--print-bounds]`
 
-use super::solver_args::SolverArgs;
+use super::solver_args::{print_race_lines, SolverArgs};
 use super::CliResult;
 use mico::contact::exact::{plan_exact, ExactOptions};
 use mico::contact::formulation::{CostTerms, ForceCost, FormulationOptions, SymmetryOrder, TorqueForm};
@@ -244,12 +244,7 @@ pub fn run(a: Args) -> CliResult {
     let fmt = |x: Option<f64>| x.map(|v| format!("{v:.6e}")).unwrap_or_else(|| "-".into());
     println!("scene      {}", scene.name());
     println!("backend    {}", s.backend);
-    if let Some(race) = mico::backends::race::summary(&plan.report) {
-        println!("race       {race}");
-    }
-    if let Some(shared) = mico::backends::exchange::summary(&plan.report) {
-        println!("shared     {shared}");
-    }
+    print_race_lines(&plan.report);
     println!("model      {} columns ({} integer), {} rows", plan.size.0, plan.size.1, plan.size.2);
     println!("status     {}", s.status.as_str());
     println!("objective  {}", fmt(s.objective));

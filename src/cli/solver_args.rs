@@ -1,6 +1,7 @@
-//! The solver flags shared by `mico mps` and `mico solve`.
+//! The solver flags shared by `mico mps` and `mico solve`, and the lines both print about how
+//! the race went.
 
-use mico::backends::{BackendKind, SolveOptions};
+use mico::backends::{BackendKind, SolveOptions, SolveReport};
 use std::error::Error;
 use std::time::Duration;
 
@@ -41,6 +42,17 @@ impl SolverArgs {
         };
         opts.validate()?;
         Ok(opts)
+    }
+}
+
+/// Prints the `race` line (who won, how the others ended) and the `shared` line (the points the
+/// winner adopted from the other entrant) of a report that has them.
+pub fn print_race_lines(report: &SolveReport) {
+    if let Some(race) = mico::backends::race::summary(report) {
+        println!("race       {race}");
+    }
+    if let Some(shared) = mico::backends::exchange::summary(report) {
+        println!("shared     {shared}");
     }
 }
 

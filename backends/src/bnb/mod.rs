@@ -205,7 +205,7 @@ pub fn solve_with_mode(
         );
     }
     let mut search = Search::new(&p, opts, lb.clone(), ub.clone(), start, sign, mode).map_err(solver_error)?;
-    search.share_with(opts.exchange.clone().filter(|e| e.serves(form)));
+    search.share_with(opts.exchange_for(form));
     search.try_start(form.model_columns).map_err(solver_error)?;
     let res = search.run().map_err(solver_error)?;
 

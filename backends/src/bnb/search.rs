@@ -219,12 +219,7 @@ impl<'a> Search<'a> {
         if shared.cost >= inc - self.tol.prune_tol(inc) {
             return Ok(());
         }
-        let p = self.p;
-        let x = if !p.perspective.is_empty() && shared.x.len() == p.perspective.form_cols {
-            p.perspective.extend_point(&shared.x, &p.ub)
-        } else {
-            shared.x
-        };
+        let x = self.problem_point(shared.x);
         let found = {
             let sh = shared!(self);
             self.workers[0].complete_point(&sh, &x, "exchange")?
@@ -242,6 +237,17 @@ impl<'a> Search<'a> {
             }
         }
         Ok(())
+    }
+
+    /// A point of the form's columns extended over the perspective cones' columns (which
+    /// follow from it); any other point as it is.
+    fn problem_point(&self, x: Vec<f64>) -> Vec<f64> {
+        let p = self.p;
+        if !p.perspective.is_empty() && x.len() == p.perspective.form_cols {
+            p.perspective.extend_point(&x, &p.ub)
+        } else {
+            x
+        }
     }
 
     fn inc_value(&self) -> f64 {
@@ -295,12 +301,7 @@ impl<'a> Search<'a> {
             return Ok(());
         };
         let p = self.p;
-        // a point of the form's columns: the perspective cones' columns follow from it
-        let start = if !p.perspective.is_empty() && start.len() == p.perspective.form_cols {
-            p.perspective.extend_point(&start, &p.ub)
-        } else {
-            start
-        };
+        let start = self.problem_point(start);
         let note = if start.len() == p.n {
             let ints_ok = p.int_cols.iter().all(|&j| (start[j] - start[j].round()).abs() <= self.tol.int);
             if !ints_ok {

@@ -262,7 +262,7 @@ impl<'a> Session<'a> {
             iterations: 0,
             notes: Vec::new(),
             feas_tol: opts.feasibility_tol,
-            exchange: opts.exchange.clone().filter(|e| e.serves(form)),
+            exchange: opts.exchange_for(form),
         })
     }
 

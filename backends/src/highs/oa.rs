@@ -49,6 +49,11 @@ pub(crate) const MIN_FEAS_TOL: f64 = 1e-9;
 /// Fixed-integer QPs solved per round at most (distinct integer assignments, best first).
 const QP_PER_ROUND: usize = 4;
 
+/// The gap the requested tolerances allow at an incumbent of cost `upper`.
+fn gap_budget(opts: &crate::SolveOptions, upper: f64) -> f64 {
+    opts.abs_gap.max(opts.rel_gap * upper.abs().max(1e-10))
+}
+
 /// Adds a tangent at every square whose approximation at one of `points` is short of the
 /// square by more than a share of the gap budget (and more than HiGHS's tolerance can explain);
 /// returns how many.
@@ -176,7 +181,7 @@ pub(crate) fn solve(session: &mut Session<'_>) -> Result<SolveReport, BackendErr
             let cost = form.objective_value(&x);
             let better = best.as_ref().is_none_or(|b| cost < b.cost - bound_slack(b.cost));
             if better && point_is_feasible(form, &x, opts.feasibility_tol, opts.feasibility_tol) {
-                let budget = opts.abs_gap.max(opts.rel_gap * cost.abs().max(1e-10));
+                let budget = gap_budget(opts, cost);
                 cuts_added += add_cuts_at(&mut built, &mut epis, std::slice::from_ref(&x), budget, session.feas_tol)?;
                 best = Some(Incumbent { cost, x });
                 *adopted.entry(shared.from).or_insert(0) += 1;
@@ -369,7 +374,7 @@ pub(crate) fn solve(session: &mut Session<'_>) -> Result<SolveReport, BackendErr
 
         // Cuts: wherever the approximation is short of the square by more than a share of the
         // gap budget.
-        let budget = opts.abs_gap.max(opts.rel_gap * upper.abs().max(1e-10));
+        let budget = gap_budget(opts, upper);
         // HiGHS's point obeys each row only up to its feasibility tolerance: every `t` may sit
         // that far below its cuts and every `s` that far off `cᵀx + offset`, so the surrogate
         // is uncertain by about `tol·Σ w(1 + 2|s|)`. When that exceeds a twentieth of the gap
