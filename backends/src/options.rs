@@ -39,6 +39,10 @@ pub struct HighsSettings {
     pub native_qp: bool,
 }
 
+/// Most threads a solve may ask for ([`SolveOptions::threads`]): HiGHS starts one OS thread per
+/// thread asked for, so a mistyped count would stall the machine before any message.
+pub const MAX_THREADS: usize = 256;
+
 impl Default for HighsSettings {
     fn default() -> Self {
         HighsSettings { initial_cuts: 8, smallest_cut_scale: 1e-4, max_oa_rounds: 30, native_qp: true }
@@ -115,13 +119,14 @@ impl Default for BnbSettings {
 pub struct SolveOptions {
     /// Wall-clock limit.
     pub time_limit: Option<Duration>,
-    /// Relative gap at which a solve stops as optimal: `(incumbent − bound)/max(|incumbent|, 1e-10)`.
+    /// Relative gap at which a solve stops as optimal: `(incumbent − bound)/max(|incumbent|, 1e-10)`,
+    /// in `[0, 1)`.
     pub rel_gap: f64,
     /// Absolute gap at which a solve stops as optimal.
     pub abs_gap: f64,
     /// Node limit.
     pub node_limit: Option<u64>,
-    /// Worker threads (1 is deterministic).
+    /// Worker threads (1 is deterministic), at most [`MAX_THREADS`].
     pub threads: usize,
     /// Print a solver log to stderr.
     pub verbose: bool,
@@ -204,18 +209,46 @@ impl SolveOptions {
     /// Checks values a user can set.
     pub fn validate(&self) -> Result<(), crate::BackendError> {
         let bad = |option, value: String, expected| Err(crate::BackendError::InvalidOption { option, value, expected });
-        if !(self.rel_gap >= 0.0 && self.rel_gap.is_finite()) {
-            return bad("rel_gap", self.rel_gap.to_string(), "a finite number >= 0");
+        // at a relative gap of 1 any feasible point of a non-negative objective counts as optimal
+        if !(self.rel_gap >= 0.0 && self.rel_gap < 1.0) {
+            return bad("rel_gap", self.rel_gap.to_string(), "a number in [0, 1)");
         }
         if !(self.abs_gap >= 0.0 && self.abs_gap.is_finite()) {
             return bad("abs_gap", self.abs_gap.to_string(), "a finite number >= 0");
         }
-        if self.threads == 0 {
-            return bad("threads", "0".into(), "at least 1");
+        if !(1..=MAX_THREADS).contains(&self.threads) {
+            return bad("threads", self.threads.to_string(), "between 1 and 256");
         }
         if !(self.feasibility_tol > 0.0 && self.feasibility_tol < 1.0) {
             return bad("feasibility_tol", self.feasibility_tol.to_string(), "a number in (0, 1)");
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rejects(opts: SolveOptions, option: &str) {
+        match opts.validate() {
+            Err(crate::BackendError::InvalidOption { option: o, .. }) => assert_eq!(o, option),
+            other => panic!("{option}: {other:?}"),
+        }
+    }
+
+    #[test]
+    fn gaps_of_one_or_more_and_absurd_thread_counts_are_rejected() {
+        assert!(SolveOptions::default().validate().is_ok());
+        // at a relative gap of 1 any feasible point would be reported optimal
+        rejects(SolveOptions { rel_gap: 1.0, ..SolveOptions::default() }, "rel_gap");
+        rejects(SolveOptions { rel_gap: 2.0, ..SolveOptions::default() }, "rel_gap");
+        rejects(SolveOptions { rel_gap: f64::NAN, ..SolveOptions::default() }, "rel_gap");
+        assert!(SolveOptions { rel_gap: 0.5, ..SolveOptions::default() }.validate().is_ok());
+        rejects(SolveOptions { threads: 0, ..SolveOptions::default() }, "threads");
+        rejects(SolveOptions { threads: MAX_THREADS + 1, ..SolveOptions::default() }, "threads");
+        assert!(SolveOptions { threads: MAX_THREADS, ..SolveOptions::default() }.validate().is_ok());
+        let e = SolveOptions { threads: 100_000, ..SolveOptions::default() }.validate().unwrap_err();
+        assert!(e.to_string().contains(&MAX_THREADS.to_string()), "{e}");
     }
 }

@@ -158,6 +158,7 @@ pub struct ObjectSpec {
     /// Vertices `[x, y]` in the body frame (m), counter-clockwise, at least 3, forming a
     /// simple (not self-intersecting) polygon, convex or not, whose area centroid is the
     /// origin.
+    #[serde(deserialize_with = "exact::points")]
     pub vertices: Vec<[f64; 2]>,
     /// Mass (kg), > 0.
     pub mass: f64,
@@ -278,8 +279,10 @@ pub struct EnvironmentFacetSpec {
     #[serde(default)]
     pub name: Option<String>,
     /// First end point `[x, y]` in the world (m).
+    #[serde(deserialize_with = "exact::point")]
     pub from: [f64; 2],
     /// Second end point `[x, y]` in the world (m), different from `from`.
+    #[serde(deserialize_with = "exact::point")]
     pub to: [f64; 2],
     /// Friction coefficient between this facet and the object's vertices, ≥ 0.
     pub mu: f64,
@@ -344,6 +347,7 @@ pub struct TrajectorySpec {
     pub before: Before,
     /// Poses `[x, y, θ]` (m, m, rad) of the body frame, one per step, at least 3. θ is not
     /// wrapped: write it continuously.
+    #[serde(deserialize_with = "exact::points")]
     pub poses: Vec<[f64; 3]>,
 }
 
@@ -364,8 +368,10 @@ pub struct FingersSpec {
 #[serde(deny_unknown_fields)]
 pub struct BoxSpec {
     /// Lower-left corner.
+    #[serde(deserialize_with = "exact::point")]
     pub min: [f64; 2],
     /// Upper-right corner, component-wise greater than `min`.
+    #[serde(deserialize_with = "exact::point")]
     pub max: [f64; 2],
 }
 
@@ -485,9 +491,59 @@ pub struct RegionSpec {
 #[serde(deny_unknown_fields)]
 pub struct HalfPlaneSpec {
     /// Normal `[ax, ay]`, not zero.
+    #[serde(deserialize_with = "exact::point")]
     pub a: [f64; 2],
     /// Offset (m when `a` is a unit vector).
     pub b: f64,
+}
+
+/// Fixed-length coordinate arrays read strictly. serde's `[f64; N]` through the toml crate stops
+/// after `N` elements and drops the rest without a word, so a pose written `[x, y, z, θ]` would
+/// be read as `[x, y, z]`; these read every element and reject any other length.
+mod exact {
+    use serde::de::{self, Deserializer, SeqAccess, Visitor};
+    use serde::Deserialize;
+    use std::fmt;
+
+    /// `N` numbers, exactly.
+    struct Exact<const N: usize>([f64; N]);
+
+    impl<'de, const N: usize> Deserialize<'de> for Exact<N> {
+        fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+            struct V<const N: usize>;
+            impl<'de, const N: usize> Visitor<'de> for V<N> {
+                type Value = Exact<N>;
+                fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                    write!(f, "an array of exactly {N} numbers")
+                }
+                fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Exact<N>, A::Error> {
+                    let mut out = [0.0; N];
+                    let mut len = 0usize;
+                    while let Some(x) = seq.next_element::<f64>()? {
+                        if len < N {
+                            out[len] = x;
+                        }
+                        len += 1;
+                    }
+                    if len != N {
+                        return Err(de::Error::invalid_length(len, &self));
+                    }
+                    Ok(Exact(out))
+                }
+            }
+            d.deserialize_seq(V::<N>)
+        }
+    }
+
+    /// One point `[f64; N]`.
+    pub(super) fn point<'de, D: Deserializer<'de>, const N: usize>(d: D) -> Result<[f64; N], D::Error> {
+        Exact::<N>::deserialize(d).map(|e| e.0)
+    }
+
+    /// A list of points `[f64; N]`.
+    pub(super) fn points<'de, D: Deserializer<'de>, const N: usize>(d: D) -> Result<Vec<[f64; N]>, D::Error> {
+        Vec::<Exact<N>>::deserialize(d).map(|v| v.into_iter().map(|e| e.0).collect())
+    }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1051,11 +1107,27 @@ fn fmt_pt(p: [f64; 2]) -> String {
     format!("[{}, {}]", p[0], p[1])
 }
 
+/// Largest magnitude of any number in a scene (SI units). Far beyond any table-top scene, and
+/// small enough that the model's products and squares of these numbers stay finite (at 1e300 a
+/// friction coefficient made an infinite Hessian entry, and a coordinate a NaN bound).
+pub const MAX_MAGNITUDE: f64 = 1e6;
+
+/// Smallest time step (s): the model divides by `dt²`, and below this its coefficients outgrow
+/// what the solvers resolve.
+pub const MIN_DT: f64 = 1e-4;
+
+const COORDINATES: &str = "finite coordinates of magnitude at most 1e6";
+
+/// Finite and of magnitude at most [`MAX_MAGNITUDE`].
+fn in_range(x: f64) -> bool {
+    x.is_finite() && x.abs() <= MAX_MAGNITUDE
+}
+
 fn check_finite(field: &str, x: f64) -> Result<(), SceneError> {
-    if x.is_finite() {
+    if in_range(x) {
         Ok(())
     } else {
-        Err(SceneError::invalid(field, x.to_string(), "a finite number"))
+        Err(SceneError::invalid(field, x.to_string(), "a finite number of magnitude at most 1e6"))
     }
 }
 
@@ -1087,8 +1159,8 @@ fn build_object(spec: &ObjectSpec) -> Result<Object, SceneError> {
         ));
     }
     for (i, v) in spec.vertices.iter().enumerate() {
-        if !(v[0].is_finite() && v[1].is_finite()) {
-            return Err(SceneError::invalid(format!("object.vertices[{i}]"), fmt_pt(*v), "finite coordinates"));
+        if !(in_range(v[0]) && in_range(v[1])) {
+            return Err(SceneError::invalid(format!("object.vertices[{i}]"), fmt_pt(*v), COORDINATES));
         }
     }
     let vertices: Vec<Vec2> = spec.vertices.iter().map(|&v| Vec2::from_array(v)).collect();
@@ -1215,8 +1287,8 @@ fn build_environment(spec: &EnvironmentSpec) -> Result<Environment, SceneError> 
     for (i, f) in spec.facets.iter().enumerate() {
         let field = format!("environment.facets[{i}]");
         for (name, p) in [("from", f.from), ("to", f.to)] {
-            if !(p[0].is_finite() && p[1].is_finite()) {
-                return Err(SceneError::invalid(format!("{field}.{name}"), fmt_pt(p), "finite coordinates"));
+            if !(in_range(p[0]) && in_range(p[1])) {
+                return Err(SceneError::invalid(format!("{field}.{name}"), fmt_pt(p), COORDINATES));
             }
         }
         let from = Vec2::from_array(f.from);
@@ -1261,6 +1333,9 @@ fn build_plane(spec: &PlaneSpec) -> Result<Plane, SceneError> {
 
 fn build_trajectory(spec: &TrajectorySpec) -> Result<Trajectory, SceneError> {
     check_positive("trajectory.dt", spec.dt)?;
+    if spec.dt < MIN_DT {
+        return Err(SceneError::invalid("trajectory.dt", spec.dt.to_string(), "at least 1e-4 s"));
+    }
     if spec.poses.len() < 3 {
         return Err(SceneError::invalid(
             "trajectory.poses",
@@ -1269,11 +1344,11 @@ fn build_trajectory(spec: &TrajectorySpec) -> Result<Trajectory, SceneError> {
         ));
     }
     for (t, p) in spec.poses.iter().enumerate() {
-        if !p.iter().all(|x| x.is_finite()) {
+        if !p.iter().all(|&x| in_range(x)) {
             return Err(SceneError::invalid(
                 format!("trajectory.poses[{t}]"),
                 format!("[{}, {}, {}]", p[0], p[1], p[2]),
-                "finite [x, y, θ]",
+                "finite [x, y, θ], each of magnitude at most 1e6",
             ));
         }
     }
@@ -1284,14 +1359,44 @@ fn build_trajectory(spec: &TrajectorySpec) -> Result<Trajectory, SceneError> {
     })
 }
 
+/// Most fingers a scene may have. The paper's problems have one to three fingers and the model
+/// grows with the count; a count past this is taken for a typo (a huge one would exhaust memory
+/// before any message).
+pub const MAX_FINGERS: usize = 16;
+
+/// Most McCormick pieces per bilinear term ([`ModelSpec::mccormick_pieces`], and the planner's
+/// override of it). Each piece adds a binary and rows per finger and step; past a few dozen the
+/// envelope is tighter than the model's tolerances can tell, and a huge value exhausts memory.
+pub const MAX_MCCORMICK_PIECES: usize = 64;
+
+/// Most sides of the table-friction polygon ([`ModelSpec::table_polygon_sides`]); at 64 sides
+/// the polygon is within 0.12% of the disc.
+pub const MAX_TABLE_POLYGON_SIDES: usize = 64;
+
+/// Checks a number of McCormick pieces (`field` names where it came from).
+fn check_mccormick_pieces(field: &str, pieces: usize) -> Result<(), SceneError> {
+    if !(1..=MAX_MCCORMICK_PIECES).contains(&pieces) {
+        return Err(SceneError::invalid(
+            field,
+            pieces.to_string(),
+            format!("between 1 and {MAX_MCCORMICK_PIECES} pieces"),
+        ));
+    }
+    Ok(())
+}
+
 fn build_fingers(spec: &FingersSpec) -> Result<Fingers, SceneError> {
-    if spec.count == 0 {
-        return Err(SceneError::invalid("fingers.count", "0", "at least 1 finger"));
+    if !(1..=MAX_FINGERS).contains(&spec.count) {
+        return Err(SceneError::invalid(
+            "fingers.count",
+            spec.count.to_string(),
+            format!("between 1 and {MAX_FINGERS} fingers"),
+        ));
     }
     let (lo, hi) = (spec.workspace.min, spec.workspace.max);
     for (name, p) in [("min", lo), ("max", hi)] {
-        if !(p[0].is_finite() && p[1].is_finite()) {
-            return Err(SceneError::invalid(format!("fingers.workspace.{name}"), fmt_pt(p), "finite coordinates"));
+        if !(in_range(p[0]) && in_range(p[1])) {
+            return Err(SceneError::invalid(format!("fingers.workspace.{name}"), fmt_pt(p), COORDINATES));
         }
     }
     if !(lo[0] < hi[0] && lo[1] < hi[1]) {
@@ -1310,14 +1415,12 @@ fn build_fingers(spec: &FingersSpec) -> Result<Fingers, SceneError> {
 }
 
 fn build_model(spec: &ModelSpec) -> Result<ModelParams, SceneError> {
-    if spec.mccormick_pieces == 0 {
-        return Err(SceneError::invalid("model.mccormick_pieces", "0", "at least 1 piece"));
-    }
-    if spec.table_polygon_sides < 3 {
+    check_mccormick_pieces("model.mccormick_pieces", spec.mccormick_pieces)?;
+    if !(3..=MAX_TABLE_POLYGON_SIDES).contains(&spec.table_polygon_sides) {
         return Err(SceneError::invalid(
             "model.table_polygon_sides",
             spec.table_polygon_sides.to_string(),
-            "at least 3 sides",
+            format!("between 3 and {MAX_TABLE_POLYGON_SIDES} sides"),
         ));
     }
     Ok(ModelParams { mccormick_pieces: spec.mccormick_pieces, table_polygon_sides: spec.table_polygon_sides })
@@ -1338,8 +1441,8 @@ fn build_cost(spec: &CostSpec) -> Result<CostWeights, SceneError> {
 
 fn half_plane(field: &str, h: &HalfPlaneSpec) -> Result<HalfPlane, SceneError> {
     let value = format!("{{ a = {}, b = {} }}", fmt_pt(h.a), h.b);
-    if !(h.a[0].is_finite() && h.a[1].is_finite() && h.b.is_finite()) {
-        return Err(SceneError::invalid(field, value, "finite a and b"));
+    if !(in_range(h.a[0]) && in_range(h.a[1]) && in_range(h.b)) {
+        return Err(SceneError::invalid(field, value, "finite a and b, each of magnitude at most 1e6"));
     }
     HalfPlane::new(Vec2::from_array(h.a), h.b)
         .normalized()

@@ -9,7 +9,7 @@
 //! limit is not repeated: its time is the limit); the table shows the median time.
 
 use super::solve::{parse_symmetry, ModelArgs, Symmetry};
-use super::solver_args::time_limit;
+use super::solver_args::{check_output_path, time_limit};
 use super::CliResult;
 use indicatif::{ProgressBar, ProgressStyle};
 use mico::backends::{BackendKind, SolveOptions};
@@ -102,7 +102,35 @@ fn median(mut v: Vec<f64>) -> f64 {
     }
 }
 
+/// The first item a list flag repeats, if any (a repeat would run the same combination twice).
+fn repeated<T: PartialEq>(items: &[T]) -> Option<&T> {
+    items.iter().enumerate().find(|(i, x)| items[..*i].contains(x)).map(|(_, x)| x)
+}
+
 pub fn run(a: Args) -> CliResult {
+    if a.model.formulation.is_some() {
+        return Err("`mico bench` compares formulations with --formulations (a list, e.g. body,paper); \
+                    --formulation is `mico solve`'s"
+            .into());
+    }
+    if let Some(csv) = &a.csv {
+        check_output_path("--csv", csv)?;
+    }
+    if let Some(x) = a.backends.as_deref().and_then(repeated) {
+        return Err(format!("--backends: `{x}` is listed twice").into());
+    }
+    if let Some(x) = a.only.as_deref().and_then(repeated) {
+        return Err(format!("--only: `{x}` is listed twice").into());
+    }
+    if let Some(x) = repeated(&a.formulations) {
+        return Err(format!("--formulations: `{x}` is listed twice").into());
+    }
+    if let Some(x) = repeated(&a.symmetry) {
+        return Err(format!("--symmetry: `{}` is listed twice", x.name()).into());
+    }
+    if let Some(x) = repeated(&a.disjunctions) {
+        return Err(format!("--disjunctions: `{x}` is listed twice").into());
+    }
     let backends: Vec<BackendKind> = match &a.backends {
         Some(list) => list.iter().map(|s| s.parse()).collect::<Result<_, _>>()?,
         None => {
@@ -141,9 +169,28 @@ pub fn run(a: Args) -> CliResult {
     if files.is_empty() {
         return Err(format!("--scenes `{}` holds no .toml scene", dir.display()).into());
     }
-    let mut scenes: Vec<Scene> = files.iter().map(Scene::load).collect::<Result<_, _>>()?;
+    let mut scenes: Vec<Scene> = Vec::new();
+    // With --only, a file that does not load is an error only when it may be one of the named
+    // scenes (its stem is named, or some named scene is not found); otherwise it is reported
+    // and skipped, so one broken scene in a folder does not stop a bench of the others.
+    let mut unloadable = Vec::new();
+    for f in &files {
+        match Scene::load(f) {
+            Ok(s) => scenes.push(s),
+            Err(e) if a.only.is_some() => unloadable.push((f, e)),
+            Err(e) => return Err(e.into()),
+        }
+    }
     if let Some(only) = &a.only {
-        if let Some(missing) = only.iter().find(|n| !scenes.iter().any(|s| s.name() == n.as_str())) {
+        let missing = only.iter().find(|n| !scenes.iter().any(|s| s.name() == n.as_str()));
+        for (f, e) in unloadable {
+            let named = f.file_stem().is_some_and(|s| only.iter().any(|n| s.to_string_lossy() == n.as_str()));
+            if named || missing.is_some() {
+                return Err(e.into());
+            }
+            eprintln!("warning: skipped `{}` (not named by --only), which does not load: {e}", f.display());
+        }
+        if let Some(missing) = missing {
             return Err(format!("--only: no scene named `{missing}` in `{}`", dir.display()).into());
         }
         scenes.retain(|s| only.iter().any(|n| n == s.name()));

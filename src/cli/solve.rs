@@ -3,7 +3,7 @@
 //! [--symmetry on|off|lex] [--priorities on|off] [--force-hull on|off] [--disjunctions bigm|hull]
 //! [--print-bounds]`
 
-use super::solver_args::{print_race_lines, SolverArgs};
+use super::solver_args::{check_output_path, print_race_lines, SolverArgs};
 use super::CliResult;
 use mico::contact::exact::{plan_exact, ExactOptions};
 use mico::contact::formulation::{CostTerms, ForceCost, FormulationOptions, SymmetryOrder, TorqueForm};
@@ -21,10 +21,11 @@ use std::process::ExitCode;
 /// Options shared by `solve` and `bench` for building the model.
 #[derive(clap::Args, Debug, Clone)]
 pub struct ModelArgs {
-    /// Torque form: `body` (one sign-definite product per finger) or `paper` (CT8–CT9 in the
-    /// world frame, two products split at zero).
-    #[arg(long, default_value = "body", value_parser = parse_torque)]
-    pub formulation: TorqueForm,
+    /// Torque form: `body` (one sign-definite product per finger; the default) or `paper`
+    /// (CT8–CT9 in the world frame, two products split at zero). `mico bench` takes a list,
+    /// `--formulations`, instead.
+    #[arg(long, value_parser = parse_torque)]
+    pub formulation: Option<TorqueForm>,
     /// McCormick cell selection: `hull` or `bigm`.
     #[arg(long, default_value = "hull", value_parser = parse_mccormick)]
     pub mccormick: McCormickForm,
@@ -111,7 +112,7 @@ impl ModelArgs {
     /// The formulation options these arguments describe.
     pub fn formulation(&self) -> FormulationOptions {
         FormulationOptions {
-            torque: self.formulation,
+            torque: self.formulation.unwrap_or(TorqueForm::Body),
             mccormick_form: self.mccormick,
             pieces: self.pieces,
             cost: self.cost,
@@ -172,13 +173,39 @@ pub struct Args {
     /// (`verified`) or the relaxation is infeasible (`proven_infeasible`); `undecided` at a limit.
     #[arg(long)]
     exact: bool,
-    /// Exact mode: bilinear residual (N·m) above which an envelope is refined.
-    #[arg(long, default_value_t = 1e-6)]
-    tolerance: f64,
+    /// Exact mode: bilinear residual (N·m) above which an envelope is refined (default 1e-6).
+    #[arg(long, requires = "exact")]
+    tolerance: Option<f64>,
     /// Exact mode: passes of bound tightening of the torque factors (OBBT over the facet
-    /// cases) when the first plan neither verifies nor polishes; 0 turns it off.
-    #[arg(long, default_value_t = ExactOptions::default().tighten_passes)]
-    tighten_passes: usize,
+    /// cases) when the first plan neither verifies nor polishes; 0 turns it off (default: the
+    /// exact mode's).
+    #[arg(long, requires = "exact")]
+    tighten_passes: Option<usize>,
+}
+
+/// Checks the output paths before any work, and that `--write-mps` / `--write-lp` are not given
+/// the other format's extension.
+fn check_outputs(a: &Args) -> Result<(), String> {
+    let outputs = [
+        ("--json", &a.json),
+        ("--svg", &a.svg),
+        ("--animation", &a.animation),
+        ("--write-mps", &a.write_mps),
+        ("--write-lp", &a.write_lp),
+    ];
+    for (flag, path) in outputs {
+        if let Some(p) = path {
+            check_output_path(flag, p)?;
+        }
+    }
+    let ext = |p: &Path| p.extension().map(|e| e.to_string_lossy().to_ascii_lowercase());
+    if let Some(p) = a.write_mps.as_deref().filter(|p| ext(p).as_deref() == Some("lp")) {
+        return Err(format!("--write-mps `{}` writes MPS, but the path ends in .lp: use --write-lp", p.display()));
+    }
+    if let Some(p) = a.write_lp.as_deref().filter(|p| ext(p).as_deref() == Some("mps")) {
+        return Err(format!("--write-lp `{}` writes LP, but the path ends in .mps: use --write-mps", p.display()));
+    }
+    Ok(())
 }
 
 fn create(path: &Path) -> Result<BufWriter<File>, String> {
@@ -188,6 +215,13 @@ fn create(path: &Path) -> Result<BufWriter<File>, String> {
 pub fn run(a: Args) -> CliResult {
     let backend = a.solver.backend()?;
     let solve = a.solver.options()?;
+    check_outputs(&a)?;
+    let defaults = ExactOptions::default();
+    let tolerance = a.tolerance.unwrap_or(defaults.tolerance);
+    if !(tolerance.is_finite() && tolerance > 0.0) {
+        return Err(format!("--tolerance {tolerance} is invalid: expected a positive number of N·m").into());
+    }
+    let tighten_passes = a.tighten_passes.unwrap_or(defaults.tighten_passes);
     let scene = Scene::load(&a.scene)?;
     let mut formulation = a.model.formulation_with(a.symmetry);
     formulation.disjunctions = a.disjunctions;
@@ -208,15 +242,8 @@ pub fn run(a: Args) -> CliResult {
             write_lp(form, create(p)?)?;
         }
     }
-    if !(a.tolerance.is_finite() && a.tolerance > 0.0) {
-        return Err(format!("--tolerance {} is invalid: expected a positive number of N·m", a.tolerance).into());
-    }
     let (plan, exact) = if a.exact {
-        let e = plan_exact(
-            &scene,
-            &opts,
-            &ExactOptions { tolerance: a.tolerance, tighten_passes: a.tighten_passes, ..ExactOptions::default() },
-        )?;
+        let e = plan_exact(&scene, &opts, &ExactOptions { tolerance, tighten_passes, ..defaults })?;
         let summary = (e.verdict, e.rounds, e.seconds);
         if let Some(t) = &e.tightening {
             let narrowed = t.factors.iter().filter(|f| f.after != f.before).count();
@@ -243,9 +270,18 @@ pub fn run(a: Args) -> CliResult {
     let s = &plan.solution;
     let fmt = |x: Option<f64>| x.map(|v| format!("{v:.6e}")).unwrap_or_else(|| "-".into());
     println!("scene      {}", scene.name());
-    println!("backend    {}", s.backend);
-    print_race_lines(&plan.report);
-    println!("model      {} columns ({} integer), {} rows", plan.size.0, plan.size.1, plan.size.2);
+    match (&prepared.form, &prepared.presolve_infeasible) {
+        (None, Some(why)) if !a.exact => {
+            // no backend ran: say what decided, instead of an empty model's size
+            println!("backend    none (the model's bound propagation decided before any solve)");
+            println!("reason     {why}");
+        }
+        _ => {
+            println!("backend    {}", s.backend);
+            print_race_lines(&plan.report);
+            println!("model      {} columns ({} integer), {} rows", plan.size.0, plan.size.1, plan.size.2);
+        }
+    }
     println!("status     {}", s.status.as_str());
     println!("objective  {}", fmt(s.objective));
     println!("bound      {}", fmt(s.bound));

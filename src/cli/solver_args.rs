@@ -33,6 +33,17 @@ impl SolverArgs {
 
     /// The solve options these flags describe, validated.
     pub fn options(&self) -> Result<SolveOptions, Box<dyn Error>> {
+        if !(self.gap >= 0.0 && self.gap < 1.0) {
+            return Err(format!("--gap {} is invalid: expected a relative gap in [0, 1)", self.gap).into());
+        }
+        if !(1..=mico::backends::MAX_THREADS).contains(&self.threads) {
+            return Err(format!(
+                "--threads {} is invalid: expected between 1 and {}",
+                self.threads,
+                mico::backends::MAX_THREADS
+            )
+            .into());
+        }
         let opts = SolveOptions {
             time_limit: time_limit(self.time_limit)?,
             rel_gap: self.gap,
@@ -67,11 +78,51 @@ pub fn default_backend() -> String {
     }
 }
 
-/// Time limit from seconds, rejecting nonsense.
+/// Time limit from seconds, rejecting nonsense (including values too large for a `Duration`).
 pub fn time_limit(s: Option<f64>) -> Result<Option<Duration>, String> {
+    let invalid = |t: f64| {
+        let shown = if t.abs() >= 1e6 { format!("{t:e}") } else { t.to_string() };
+        format!("--time-limit {shown} is invalid: expected a positive number of seconds below 1e15")
+    };
     match s {
         None => Ok(None),
-        Some(t) if t.is_finite() && t > 0.0 => Ok(Some(Duration::from_secs_f64(t))),
-        Some(t) => Err(format!("--time-limit {t} is invalid: expected a positive number of seconds")),
+        Some(t) if t.is_finite() && t > 0.0 && t < 1e15 => {
+            Duration::try_from_secs_f64(t).map(Some).map_err(|_| invalid(t))
+        }
+        Some(t) => Err(invalid(t)),
+    }
+}
+
+/// Checks, before any work, that `path` can be an output file: its folder exists and it is not
+/// itself a folder (so a typo in a path fails at once, not after a long solve).
+pub fn check_output_path(flag: &str, path: &std::path::Path) -> Result<(), String> {
+    if path.is_dir() {
+        return Err(format!("{flag} `{}` is a folder: expected a file path", path.display()));
+    }
+    let parent = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
+    if !parent.is_dir() {
+        return Err(format!("{flag} `{}`: the folder `{}` does not exist", path.display(), parent.display()));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn time_limits_too_large_for_a_duration_are_errors() {
+        assert!(time_limit(Some(1e300)).is_err_and(|e| e.contains("--time-limit")));
+        assert!(time_limit(Some(f64::NAN)).is_err());
+        assert!(time_limit(Some(0.0)).is_err());
+        assert_eq!(time_limit(Some(2.5)), Ok(Some(Duration::from_millis(2500))));
+    }
+
+    #[test]
+    fn output_paths_need_an_existing_folder() {
+        assert!(check_output_path("--json", std::path::Path::new("plan.json")).is_ok());
+        assert!(check_output_path("--json", std::path::Path::new("/no/such/folder/plan.json"))
+            .is_err_and(|e| e.contains("does not exist")));
+        assert!(check_output_path("--svg", std::path::Path::new(".")).is_err_and(|e| e.contains("folder")));
     }
 }

@@ -255,3 +255,77 @@ fn solve_races_both_backends_by_default_and_names_the_winner() {
     let loser = if backend == "highs" { "bnb" } else { "highs" };
     assert!(race.contains(&format!("{loser} ")), "{out}");
 }
+
+/// Runs `mico` with `args`, expects exit code 2 (an error) and returns its stderr.
+fn fails(args: &[&str]) -> String {
+    let o = mico(args);
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_eq!(o.status.code(), Some(2), "{args:?} should fail: {err}");
+    err
+}
+
+#[test]
+fn nonsense_solver_flags_are_errors_that_name_the_flag() {
+    let mps = data("small_mip.mps");
+    // too large for a Duration (this panicked), a relative gap that calls anything optimal,
+    // and a thread count that would stall the machine
+    assert!(fails(&["mps", &mps, "--time-limit", "1e300"]).contains("--time-limit 1e300 is invalid"));
+    assert!(fails(&["mps", &mps, "--gap", "2"]).contains("--gap 2 is invalid"));
+    assert!(fails(&["mps", &mps, "--gap", "1"]).contains("[0, 1)"));
+    assert!(fails(&["mps", &mps, "--threads", "100000"]).contains("--threads 100000 is invalid"));
+}
+
+#[test]
+fn solve_checks_its_flags_and_output_paths_before_solving() {
+    let scene = root().join("contact/scenes/block_lift_1f.toml").display().to_string();
+    assert!(fails(&["solve", &scene, "--cost", ","]).contains("empty cost term"));
+    assert!(fails(&["solve", &scene, "--cost", "force,force"]).contains("listed twice"));
+    // exact-mode settings without exact mode would be ignored
+    assert!(fails(&["solve", &scene, "--tolerance", "1e-3"]).contains("--exact"));
+    assert!(fails(&["solve", &scene, "--tighten-passes", "0"]).contains("--exact"));
+    assert!(fails(&["solve", &scene, "--json", "/no/such/folder/plan.json"]).contains("does not exist"));
+    let lp = tmp("model_written_as_mps.lp");
+    assert!(fails(&["solve", &scene, "--write-mps", lp.to_str().unwrap()]).contains("use --write-lp"));
+    assert!(!lp.exists(), "nothing is written when a flag is rejected");
+}
+
+#[test]
+fn bench_rejects_flags_it_would_ignore_or_repeat() {
+    fn with<'a>(extra: &[&'a str]) -> Vec<&'a str> {
+        [&["bench", "--only", "block_lift_1f", "--repeat", "1"][..], extra].concat()
+    }
+    assert!(fails(&with(&["--formulation", "paper"])).contains("--formulations"));
+    assert!(fails(&with(&["--backends", "highs,highs"])).contains("listed twice"));
+    assert!(fails(&with(&["--symmetry", "on,on"])).contains("listed twice"));
+    assert!(fails(&with(&["--formulations", "body,body"])).contains("listed twice"));
+    assert!(fails(&with(&["--csv", "/no/such/folder/bench.csv"])).contains("does not exist"));
+}
+
+#[test]
+fn bench_only_skips_a_broken_scene_it_was_not_asked_for() {
+    let dir = tmp("bench_with_a_broken_scene");
+    std::fs::create_dir_all(&dir).unwrap();
+    let good = root().join("contact/scenes/block_lift_1f.toml");
+    std::fs::copy(&good, dir.join("block_lift_1f.toml")).unwrap();
+    std::fs::write(dir.join("broken.toml"), "[object]\nmass = \"heavy\"\n").unwrap();
+    let d = dir.to_str().unwrap();
+    let o = mico(&["bench", "--scenes", d, "--only", "block_lift_1f", "--repeat", "1", "--backends", "highs"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("skipped"), "the broken scene is reported");
+    assert!(String::from_utf8_lossy(&o.stdout).contains("block_lift_1f"));
+    // named, the broken scene is an error
+    fails(&["bench", "--scenes", d, "--only", "broken", "--repeat", "1"]);
+}
+
+#[test]
+fn a_scene_decided_by_bound_propagation_says_why() {
+    let o = mico(&["solve", &data("unreachable_regions.toml")]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{out}");
+    assert!(out.contains("backend    none"), "{out}");
+    assert!(out.contains("reason     bound propagation"), "{out}");
+    assert!(out.contains("verdict    proven_infeasible"), "{out}");
+    // a scene the backends decide has no such line
+    let o = mico(&["solve", &root().join("contact/scenes/block_lift_1f.toml").display().to_string()]);
+    assert!(!String::from_utf8_lossy(&o.stdout).contains("reason "));
+}

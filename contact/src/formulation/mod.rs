@@ -132,16 +132,25 @@ impl std::fmt::Display for CostTerms {
 
 impl std::str::FromStr for CostTerms {
     type Err = String;
-    /// A comma-separated list of `force`, `acceleration`, `margin` (e.g. `force,margin`).
+    /// A comma-separated list of `force`, `acceleration`, `margin` (e.g. `force,margin`), each
+    /// at most once; or `none` (no cost: any feasible plan is optimal).
     fn from_str(s: &str) -> Result<Self, String> {
         let mut t = CostTerms { force: false, acceleration: false, margin: false };
-        for part in s.split(',').map(str::trim).filter(|p| !p.is_empty()) {
-            match part {
-                "force" => t.force = true,
-                "acceleration" => t.acceleration = true,
-                "margin" => t.margin = true,
+        if s.trim() == "none" {
+            return Ok(t);
+        }
+        for part in s.split(',').map(str::trim) {
+            let slot = match part {
+                "force" => &mut t.force,
+                "acceleration" => &mut t.acceleration,
+                "margin" => &mut t.margin,
+                "" => return Err(format!("`{s}`: an empty cost term (expected force, acceleration, margin, or none)")),
                 other => return Err(format!("unknown cost term `{other}` (expected force, acceleration, margin)")),
+            };
+            if *slot {
+                return Err(format!("`{s}`: the cost term `{part}` is listed twice"));
             }
+            *slot = true;
         }
         Ok(t)
     }
@@ -225,7 +234,7 @@ pub enum FormulationError {
         /// Value.
         value: String,
         /// What is allowed.
-        expected: &'static str,
+        expected: String,
     },
 }
 
@@ -243,8 +252,12 @@ pub struct ContactModel {
 /// Builds MIQP1 for a scene.
 pub fn formulate(scene: &Scene, options: &FormulationOptions) -> Result<ContactModel, FormulationError> {
     let pieces = options.pieces.unwrap_or(scene.model().mccormick_pieces);
-    if pieces == 0 {
-        return Err(FormulationError::InvalidOption { option: "pieces", value: "0".into(), expected: "at least 1" });
+    if !(1..=crate::scene::MAX_MCCORMICK_PIECES).contains(&pieces) {
+        return Err(FormulationError::InvalidOption {
+            option: "pieces",
+            value: pieces.to_string(),
+            expected: format!("between 1 and {}", crate::scene::MAX_MCCORMICK_PIECES),
+        });
     }
     let mut model = Model::new(scene.name());
     let reach = options.reach_bounds.then(|| crate::reach::reach(scene));

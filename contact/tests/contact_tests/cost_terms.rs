@@ -42,10 +42,26 @@ fn small_objectives_solve_on_both_backends_to_the_same_optimum() {
 #[test]
 fn cost_terms_print_as_they_parse() {
     for spec in ["force,acceleration,margin", "force", "acceleration,margin", "none"] {
-        let t: CostTerms = if spec == "none" { "".parse().unwrap() } else { spec.parse().unwrap() };
+        let t: CostTerms = spec.parse().unwrap();
         assert_eq!(t.to_string(), spec);
-        if spec != "none" {
-            assert_eq!(t.to_string().parse::<CostTerms>().unwrap(), t);
-        }
+        assert_eq!(t.to_string().parse::<CostTerms>().unwrap(), t);
     }
+    assert_eq!("none".parse::<CostTerms>().unwrap(), CostTerms { force: false, acceleration: false, margin: false });
+}
+
+#[test]
+fn empty_repeated_and_unknown_cost_terms_are_errors() {
+    for (spec, says) in [
+        ("", "empty"),
+        (",", "empty"),
+        ("force,", "empty"),
+        ("force,force", "listed twice"),
+        ("margin,acceleration,margin", "listed twice"),
+        ("forces", "unknown"),
+    ] {
+        let e = spec.parse::<CostTerms>().expect_err(spec);
+        assert!(e.contains(says), "{spec:?}: {e}");
+    }
+    // spaces around a name are fine
+    assert_eq!(" force ".parse::<CostTerms>().unwrap(), CostTerms { force: true, acceleration: false, margin: false });
 }

@@ -60,3 +60,17 @@ fn every_scene_lowers_in_both_forms() {
         }
     }
 }
+
+#[test]
+fn a_pieces_override_out_of_range_is_an_error() {
+    let scene = scenes().into_iter().next().expect("a scene");
+    for pieces in [0, 65, 1_000_000_000_000_000_000] {
+        let opts = FormulationOptions { pieces: Some(pieces), ..FormulationOptions::default() };
+        match formulate(&scene, &opts) {
+            Err(e) => assert!(e.to_string().contains("between 1 and 64"), "{pieces}: {e}"),
+            Ok(_) => panic!("{pieces} pieces accepted"),
+        }
+    }
+    let opts = FormulationOptions { pieces: Some(64), ..FormulationOptions::default() };
+    assert!(formulate(&scene, &opts).is_ok());
+}

@@ -351,7 +351,15 @@ fn number_domain_errors() {
     invalid(&BASE.replace("mu = 0.5", "mu = [0.5, 0.5, inf, 0.5]"), "object.mu[2]", "finite");
     invalid(&BASE.replace("mu = 0.5", "mu = 0.5\nfinger_facets = [1, 4]"), "object.finger_facets[1]", "0..4");
     invalid(&BASE.replace("mu = 0.5", "mu = 0.5\nfinger_facet_margin = 0.5"), "object.finger_facet_margin", "[0, 0.5)");
-    invalid(&BASE.replace("count = 1", "count = 0"), "fingers.count", "at least 1");
+    invalid(&BASE.replace("count = 1", "count = 0"), "fingers.count", "between 1 and 16");
+    // a huge count exhausted memory before any message
+    invalid(&BASE.replace("count = 1", "count = 100000000000"), "fingers.count", "between 1 and 16");
+    // numbers so large that the model's products overflow (1e300 gave an infinite Hessian entry)
+    invalid(&BASE.replace("mu = 0.5", "mu = 1e300"), "object.mu", "magnitude at most 1e6");
+    invalid(&BASE.replace("force_max = 1.0", "force_max = 1e300"), "fingers.force_max", "magnitude at most 1e6");
+    invalid(&BASE.replace("max = [0.3, 0.3]", "max = [1e300, 0.3]"), "fingers.workspace.max", "magnitude at most 1e6");
+    invalid(&BASE.replace("[0.02, 0.05, 0.0]]", "[0.02, 0.05, 1e20]]"), "trajectory.poses[2]", "magnitude at most 1e6");
+    invalid(&BASE.replace("dt = 0.1", "dt = 1e-300"), "trajectory.dt", "at least 1e-4");
     invalid(&BASE.replace("force_max = 1.0", "force_max = 0.0"), "fingers.force_max", "positive");
     invalid(&BASE.replace("max = [0.3, 0.3]", "max = [0.3, -0.3]"), "fingers.workspace", "min < max");
     invalid(&BASE.replace("to = [1.0, 0.0]", "to = [-1.0, 0.0]"), "environment.facets[0].to", "distinct");
@@ -360,10 +368,40 @@ fn number_domain_errors() {
         "poses = [[0.0, 0.05, 0.0], [0.01, 0.05, 0.0]]",
     );
     invalid(&few, "trajectory.poses", "at least 3 poses");
-    invalid(&(BASE.to_string() + "\n[model]\nmccormick_pieces = 0\n"), "model.mccormick_pieces", "at least 1");
-    invalid(&(BASE.to_string() + "\n[model]\ntable_polygon_sides = 2\n"), "model.table_polygon_sides", "at least 3");
+    invalid(&(BASE.to_string() + "\n[model]\nmccormick_pieces = 0\n"), "model.mccormick_pieces", "between 1 and 64");
+    let many = BASE.to_string() + "\n[model]\nmccormick_pieces = 1000000000000000000\n";
+    invalid(&many, "model.mccormick_pieces", "between 1 and 64");
+    invalid(
+        &(BASE.to_string() + "\n[model]\ntable_polygon_sides = 2\n"),
+        "model.table_polygon_sides",
+        "between 3 and 64",
+    );
+    let sides = BASE.to_string() + "\n[model]\ntable_polygon_sides = 1000000000000\n";
+    invalid(&sides, "model.table_polygon_sides", "between 3 and 64");
     invalid(&(BASE.to_string() + "\n[cost]\nmargin = -1.0\n"), "cost.margin", "≥ 0");
     invalid(&(BASE.to_string() + "\n[plane]\nkind = \"transverse\"\ntable_mu = -0.3\n"), "plane.table_mu", "≥ 0");
+}
+
+#[test]
+fn arrays_of_the_wrong_length_are_errors_not_truncated() {
+    // serde's fixed-size arrays through the toml crate dropped the extra elements silently
+    for (from, to) in [
+        ("[0.02, 0.05, 0.0]]", "[0.02, 0.05, 0.0, 1.0]]"),
+        ("[0.05, 0.05], [-0.05, 0.05]]", "[0.05, 0.05], [-0.05, 0.05, 9.0]]"),
+        ("min = [-0.3, 0.0]", "min = [-0.3, 0.0, 1.0]"),
+        ("from = [-1.0, 0.0]", "from = [-1.0, 0.0, 5.0]"),
+        ("to = [1.0, 0.0]", "to = [1.0]"),
+    ] {
+        let text = BASE.replace(from, to);
+        assert_ne!(text, BASE, "{from} is in the base scene");
+        match err(&text) {
+            SceneError::Parse { message, .. } => assert!(message.contains("expected an array of exactly"), "{message}"),
+            e => panic!("expected a parse error, got {e}"),
+        }
+    }
+    let regions = BASE.to_string()
+        + "\n[regions]\nmode = \"explicit\"\n[[regions.list]]\nobject = [{ a = [1.0, 0.0, 7.0], b = 1.0 }]\n";
+    assert!(matches!(err(&regions), SceneError::Parse { message, .. } if message.contains("exactly 2")));
 }
 
 #[test]

@@ -30,20 +30,32 @@ pub enum MpsFormat {
 /// # Supported
 /// - `NAME` (the first word after it; empty if none), `OBJSENSE` both as a section (`MAX` /
 ///   `MAXIMIZE` / `MIN` / `MINIMIZE` on the next line, indented or not) and on one line
-///   (`OBJSENSE MAX`); `ENDATA` (required; anything after it is ignored).
-/// - `ROWS`: `N`, `L`, `G`, `E`. The first `N` row is the objective; further `N` rows are
-///   ignored together with their entries in every section.
+///   (`OBJSENSE MAX`); `ENDATA` (required; anything after it is ignored, as in CPLEX and
+///   HiGHS).
+/// - `ROWS` (required, even for a model without constraints): `N`, `L`, `G`, `E`. The first
+///   `N` row is the objective and must exist (a feasibility problem has an `N` row with no
+///   entries, which is what [`write_mps`](super::write_mps) writes); further `N` rows are
+///   ignored together with their entries in every section. A file with no ROWS section, or
+///   a ROWS section with no `N` row, is an error, not an empty model.
 /// - `COLUMNS` with `'MARKER' 'INTORG'` / `'INTEND'` lines; a marker section still open when
-///   COLUMNS ends is closed. A column's entries must be contiguous; zero coefficients are
-///   dropped (but still create the column).
+///   COLUMNS ends is closed there (the columns after `'INTORG'` are integer; HiGHS reads it
+///   so, and `infeasible-mip1.mps` from its test set relies on it). A column's entries must be
+///   contiguous; zero coefficients are dropped (but still create the column).
 /// - `RHS` (an RHS `r` on the objective row is the objective constant `−r`) and `RANGES` with
 ///   the standard rules: `L` → `[rhs − |R|, rhs]`, `G` → `[rhs, rhs + |R|]`, `E` →
 ///   `[rhs, rhs + R]` for `R > 0` and `[rhs + R, rhs]` for `R < 0`. The vector name (field 1)
 ///   may be omitted; only one RHS and one RANGES vector are supported.
-/// - `BOUNDS` of types `UP`, `LO`, `FX`, `FR`, `MI`, `PL`, `BV`, `LI`, `UI`, applied in file
-///   order (a later bound replaces an earlier one). `BV`, `LI` and `UI` make the column
-///   integer. `SC` and `SI` are rejected ("semi-continuous not supported"). A column named
-///   only in BOUNDS is created (as HiGHS does). One bound vector only.
+/// - `BOUNDS` of types `UP`, `LO`, `FX`, `FR`, `MI`, `PL`, `BV`, `LI`, `UI`. `BV`, `LI` and
+///   `UI` make the column integer. `SC` and `SI` are rejected ("semi-continuous not
+///   supported"). One bound vector only. Each side of a column is set by at most one line:
+///   `UP`, `UI`, `PL` set the upper side, `LO`, `LI`, `MI` the lower one, `FX`, `FR`, `BV`
+///   both, and a second line for a side already set is an error naming both lines (rather
+///   than "the last one wins"). A column must be declared in COLUMNS: a BOUNDS line naming
+///   any other column is an error (it is almost always a typo, and creating the column would
+///   silently drop the intended bound; [`write_mps`](super::write_mps) gives every column a
+///   COLUMNS entry, a zero objective coefficient if it has no other). `BV` takes no value;
+///   a value of `0` or `1` is accepted and ignored (some writers emit one), any other value
+///   is an error.
 /// - `QUADOBJ` (each pair once, either triangle; an off-diagonal entry `q` stands for both
 ///   `Q_ij` and `Q_ji`) and `QMATRIX` (the full matrix, both triangles); both mean `½xᵀQx`.
 ///   So a QUADOBJ entry `(i, j, q)` adds `q·xᵢxⱼ` for `i ≠ j` and `½q·xᵢ²` for `i = j`,
@@ -53,9 +65,12 @@ pub enum MpsFormat {
 /// # Conventions where the format is loose
 /// - Default bounds are `[0, +inf)`. An integer column (between markers) that no BOUNDS line
 ///   mentions is binary, `[0, 1]` (the classic convention; `small_mip` relies on it).
-/// - An `UP` (or `UI`) bound below zero on a column whose lower bound is then 0 sets the lower
-///   bound to `-inf`. This is the rule of CPLEX and of HiGHS's fixed-format reader
-///   (`HMPSIO.cpp`); HiGHS's free-format reader keeps the lower bound 0 instead.
+/// - An `UP` (or `UI`) bound below zero on a column with no explicit lower bound (no earlier
+///   `LO`, `LI`, `MI`, `FX`, `FR` or `BV` line) sets the lower bound to `-inf`; a later lower
+///   bound line then replaces that `-inf`. This is the documented legacy MPS rule of CPLEX and
+///   of HiGHS's fixed-format reader (`HMPSIO.cpp`); HiGHS's free-format reader keeps the lower
+///   bound 0 instead. After an explicit `LO 0`, `UP -3` gives the crossed bounds `[0, -3]`,
+///   an error.
 /// - An integer column whose bounds end up exactly `[0, 1]` becomes a
 ///   [`VarKind::Binary`](crate::VarKind) variable; other integer columns are
 ///   [`VarKind::Integer`](crate::VarKind).
@@ -70,8 +85,12 @@ pub enum MpsFormat {
 /// COLUMNS, RHS, RANGES or BOUNDS has a number of whitespace-separated fields that only a
 /// name with a space can explain (e.g. three fields in ROWS) and every data line of those
 /// sections fits the fixed layout (blank separator columns, the needed fields present);
-/// otherwise fields are split at whitespace, which reads free files and fixed files whose names have no spaces alike (all of
-/// the usual test instances). Use [`read_mps_with`] to force one format.
+/// otherwise fields are split at whitespace, which reads free files and fixed files whose names
+/// have no spaces alike (all of the usual test instances). When exactly one data line keeps a
+/// file with spaced names from being read as fixed, and reading it as free format then fails
+/// at a spaced name, the error points at that misaligned line and says which column is wrong
+/// (the free-format error is quoted in the message). Use [`read_mps_with`] to force one
+/// format.
 ///
 /// # Errors
 /// [`MpsError`] naming the line, the section and what was expected; never a panic.
@@ -117,12 +136,18 @@ pub fn read_mps_with(r: impl BufRead, format: MpsFormat) -> Result<Model, MpsErr
         }
         lines.push(line);
     }
-    let fixed = match format {
-        MpsFormat::Free => false,
-        MpsFormat::Fixed => true,
-        MpsFormat::Auto => needs_fixed(&lines),
-    };
-    Parser::new(fixed).run(&lines)
+    match format {
+        MpsFormat::Free => Parser::new(false).run(&lines),
+        MpsFormat::Fixed => Parser::new(true).run(&lines),
+        MpsFormat::Auto => {
+            let detection = detect(&lines);
+            if detection.fixed() {
+                Parser::new(true).run(&lines)
+            } else {
+                Parser::new(false).run(&lines).map_err(|e| detection.blame(e))
+            }
+        }
+    }
 }
 
 /// [`read_mps`] from a file.
@@ -177,13 +202,53 @@ fn is_marker(tokens: &[&str]) -> bool {
     tokens.len() >= 3 && tokens[1].trim_matches('\'') == "MARKER"
 }
 
-/// True when some data line can only be explained by names with spaces *and* every data line
-/// fits the fixed layout; a free file with a malformed line stays free, so that its error points
-/// at that line.
-fn needs_fixed(lines: &[String]) -> bool {
+/// What format detection saw: the first data line that only names with spaces explain, and
+/// the data lines that do not fit the fixed layout.
+#[derive(Debug, Default)]
+struct Detection {
+    /// 1-based line number of the first data line with a field count free format rejects.
+    odd: Option<usize>,
+    /// The first data line that does not fit the fixed layout: line, section word, reason.
+    misfit: Option<(usize, String, String)>,
+    /// How many data lines do not fit the fixed layout.
+    misfits: usize,
+}
+
+impl Detection {
+    fn fixed(&self) -> bool {
+        self.odd.is_some() && self.misfits == 0
+    }
+
+    /// When free-format reading failed at the line that only fixed format explains, and a
+    /// single other line kept the file from being read as fixed, that line is the one to fix:
+    /// the error names it, and keeps the free-format error as context.
+    fn blame(&self, free_error: MpsError) -> MpsError {
+        match (&self.misfit, self.odd) {
+            (Some((line, section, reason)), Some(odd))
+                if self.misfits == 1 && *line != odd && free_error.line() == Some(odd) =>
+            {
+                MpsError::Syntax {
+                    line: *line,
+                    section: format!("{section} section"),
+                    message: format!(
+                        "this line does not fit the fixed MPS layout ({reason}); line {odd} has more fields than free \
+                         format allows (a name with a space, which only fixed format allows), so the file reads as \
+                         fixed format except for this line, and reading it as free format fails: {free_error}"
+                    ),
+                }
+            }
+            _ => free_error,
+        }
+    }
+}
+
+/// Scans the data lines of ROWS, COLUMNS, RHS, RANGES and BOUNDS: the file needs fixed format
+/// when some line can only be explained by names with spaces *and* every line fits the fixed
+/// layout; a free file with a malformed line stays free, so that its error points at that line.
+fn detect(lines: &[String]) -> Detection {
     let mut section = "";
-    let mut odd_line = false;
-    for line in lines {
+    let mut d = Detection::default();
+    for (i, line) in lines.iter().enumerate() {
         if is_comment(line) {
             continue;
         }
@@ -203,34 +268,60 @@ fn needs_fixed(lines: &[String]) -> bool {
             "BOUNDS" => n > 4,
             _ => false,
         };
-        odd_line |= odd;
-        if matches!(section, "ROWS" | "COLUMNS" | "RHS" | "RANGES" | "BOUNDS")
-            && !is_marker(&tokens)
-            && !fits_fixed(line, section)
-        {
-            return false;
+        if odd && d.odd.is_none() {
+            d.odd = Some(i + 1);
+        }
+        if matches!(section, "ROWS" | "COLUMNS" | "RHS" | "RANGES" | "BOUNDS") && !is_marker(&tokens) {
+            if let Err(reason) = fits_fixed(line, section) {
+                d.misfits += 1;
+                if d.misfit.is_none() {
+                    d.misfit = Some((i + 1, section.to_string(), reason));
+                }
+            }
         }
     }
-    odd_line
+    d
 }
 
-/// True when `line` is a well-formed fixed-format data line of `section`: blanks between the
-/// fields, and the fields the section needs present.
-fn fits_fixed(line: &str, section: &str) -> bool {
+#[cfg(test)]
+fn needs_fixed(lines: &[String]) -> bool {
+    detect(lines).fixed()
+}
+
+/// `Ok` when `line` is a well-formed fixed-format data line of `section`: blanks between the
+/// fields, and the fields the section needs present; otherwise what is wrong.
+fn fits_fixed(line: &str, section: &str) -> Result<(), String> {
     let chars: Vec<char> = line.chars().collect();
-    let blank = |col: usize| chars.get(col - 1).is_none_or(|c| *c == ' ');
-    if ![1, 4, 13, 14, 23, 24, 48, 49].into_iter().all(blank) {
-        return false;
+    for col in [1, 4, 13, 14, 23, 24, 48, 49] {
+        if let Some(c) = chars.get(col - 1).filter(|c| **c != ' ') {
+            return Err(format!(
+                "column {col} holds `{c}`, expected a blank (fixed format leaves columns 1, 4, 13-14, 23-24 and 48-49 blank)"
+            ));
+        }
     }
     let f = fixed_fields(line);
     let e = |i: usize| f[i].is_empty();
     let pairs_ok = !e(2) && !e(3) && e(4) == e(5);
-    match section {
-        "ROWS" => !e(0) && !e(1) && (2..6).all(e),
-        "COLUMNS" => e(0) && !e(1) && pairs_ok,
-        "RHS" | "RANGES" => e(0) && pairs_ok,
-        "BOUNDS" => !e(0) && !e(2) && e(4) && e(5),
-        _ => true,
+    let (ok, expected) = match section {
+        "ROWS" => (!e(0) && !e(1) && (2..6).all(e), "a row type in columns 2-3, a row name in columns 5-12, nothing after"),
+        "COLUMNS" => (
+            e(0) && !e(1) && pairs_ok,
+            "a column name in columns 5-12, a row name in 15-22 and a value in 25-36, optionally a row name in 40-47 and a value in 50-61",
+        ),
+        "RHS" | "RANGES" => (
+            e(0) && pairs_ok,
+            "an optional vector name in columns 5-12, a row name in 15-22 and a value in 25-36, optionally a row name in 40-47 and a value in 50-61",
+        ),
+        "BOUNDS" => (
+            !e(0) && !e(2) && e(4) && e(5),
+            "a bound type in columns 2-3, a column name in 15-22, an optional value in 25-36, nothing after",
+        ),
+        _ => (true, ""),
+    };
+    if ok {
+        Ok(())
+    } else {
+        Err(format!("expected {expected}"))
     }
 }
 
@@ -284,6 +375,10 @@ struct ColData {
     lb: f64,
     ub: f64,
     bound_line: Option<usize>,
+    /// The BOUNDS line that set the lower side, and how (`"LO 3"`), to reject a second one.
+    lower_set: Option<(usize, String)>,
+    /// Likewise for the upper side.
+    upper_set: Option<(usize, String)>,
     cost: Option<f64>,
 }
 
@@ -311,6 +406,8 @@ struct Parser {
     /// QMATRIX entries as given (ordered pairs), to reject duplicates.
     qmatrix_seen: HashMap<(usize, usize), usize>,
     quad_line: usize,
+    /// The line of the ROWS header.
+    rows_line: usize,
     ended: bool,
 }
 
@@ -342,6 +439,7 @@ impl Parser {
             quad: BTreeMap::new(),
             qmatrix_seen: HashMap::new(),
             quad_line: 0,
+            rows_line: 0,
             ended: false,
         }
     }
@@ -427,7 +525,12 @@ impl Parser {
             "QUADOBJ" => Section::QuadObj,
             "QMATRIX" => Section::QMatrix,
             "ENDATA" => {
-                self.end_section();
+                self.end_section()?;
+                if !self.seen.contains(&Section::Rows) {
+                    return self.syntax(
+                        "ENDATA without a ROWS section (expected ROWS with at least the objective row `N` before ENDATA)",
+                    );
+                }
                 self.ended = true;
                 return Ok(());
             }
@@ -444,7 +547,7 @@ impl Parser {
                 ))
             }
         };
-        self.end_section();
+        self.end_section()?;
         if self.seen.contains(&next) {
             self.section = next;
             return self.syntax(format!("a second `{word}` section (each section may appear once)"));
@@ -462,6 +565,7 @@ impl Parser {
         }
         self.seen.push(next);
         match next {
+            Section::Rows => self.rows_line = self.line,
             Section::Name => {
                 // The first word in both formats (fixed-format files often put notes after it).
                 self.name = tokens.get(1).map(|s| s.to_string()).unwrap_or_default();
@@ -485,11 +589,22 @@ impl Parser {
         Ok(())
     }
 
-    /// Closes the current section (COLUMNS: flush the last column, close open markers).
-    fn end_section(&mut self) {
-        if self.section == Section::Columns {
-            self.in_markers = false;
-            self.current_entries.clear();
+    /// Closes the current section (ROWS: check that it has the objective row; COLUMNS: flush
+    /// the last column, close open markers).
+    fn end_section(&mut self) -> Res<()> {
+        match self.section {
+            Section::Rows if self.objective_name.is_none() => {
+                self.line = self.rows_line;
+                self.syntax(
+                    "the ROWS section has no objective row (expected an `N` row; the first `N` row is the objective)",
+                )
+            }
+            Section::Columns => {
+                self.in_markers = false;
+                self.current_entries.clear();
+                Ok(())
+            }
+            _ => Ok(()),
         }
     }
 
@@ -657,6 +772,8 @@ impl Parser {
                     lb: 0.0,
                     ub: f64::INFINITY,
                     bound_line: None,
+                    lower_set: None,
+                    upper_set: None,
                     cost: None,
                 });
                 j
@@ -698,6 +815,18 @@ impl Parser {
                         "a second {what} vector `{v}` (the first is `{first}`); more than one {what} vector is"
                     ));
                 }
+            }
+        }
+        if !self.fixed && tokens.len() % 2 == 0 {
+            // An even count reads as pairs without a vector name; if the first field is not a
+            // row but the second is, the line is rather `vector row value ... row` with the
+            // last value missing.
+            if !self.row_index.contains_key(tokens[0]) && self.row_index.contains_key(tokens[1]) {
+                let last = tokens[tokens.len() - 1];
+                return self.syntax(format!(
+                    "the line ends with the row name `{last}` without a value (read as the vector name `{}` followed by (row name, value) pairs; expected an optional vector name and one or two (row name, value) pairs)",
+                    tokens[0]
+                ));
             }
         }
         for (row, value) in pairs {
@@ -759,6 +888,13 @@ impl Parser {
             let s = |i: usize| tokens[i].to_string();
             match (n, takes_value) {
                 (4, _) => (kind, Some(s(1)), s(2), Some(s(3))),
+                (3, true) if !self.col_index.contains_key(tokens[1]) && self.col_index.contains_key(tokens[2]) => {
+                    // `UP BND x`: a vector name and a column, the value is missing.
+                    return self.syntax(format!(
+                        "bound type `{}` on column `{}` has no value (the line ends after the column name; expected: type, vector name, column, value)",
+                        tokens[0], tokens[2]
+                    ));
+                }
                 (3, true) => (kind, None, s(1), Some(s(2))),
                 (3, false) => {
                     // `BV col 1` (no vector name, a value) or `BV vector col`.
@@ -806,31 +942,53 @@ impl Parser {
             (None, true) => return self.syntax(format!("bound type `{kind}` on column `{col}` needs a value")),
             (_, false) => 0.0,
         };
-        let j = match self.col_index.get(&col) {
-            Some(&j) => j,
-            None => {
-                let j = self.cols.len();
-                self.col_index.insert(col.clone(), j);
-                self.cols.push(ColData {
-                    name: col.clone(),
-                    line: self.line,
-                    integer: false,
-                    default_binary: false,
-                    lb: 0.0,
-                    ub: f64::INFINITY,
-                    bound_line: None,
-                    cost: None,
-                });
-                j
-            }
+        // A column that COLUMNS does not declare is almost always a typo; creating it would
+        // silently drop the intended bound. (Our writer gives every column a COLUMNS entry.)
+        let Some(&j) = self.col_index.get(&col) else {
+            return self
+                .syntax(format!("unknown column `{col}` in a {kind} bound (expected a column declared in COLUMNS)"));
         };
+        if kind == "BV" {
+            if let Some(t) = &value {
+                let b = self.number(t, &format!("the BV value of column `{col}`"))?;
+                if b != 0.0 && b != 1.0 {
+                    return self.syntax(format!(
+                        "BV bound of column `{col}` has the value `{t}` (expected no value, 0 or 1: BV makes the column binary)"
+                    ));
+                }
+            }
+        }
+        let line = self.line;
+        let shown = if takes_value { format!("{kind} {}", value.as_deref().unwrap_or_default()) } else { kind.clone() };
+        let (sets_lower, sets_upper) = match kind.as_str() {
+            "UP" | "UI" | "PL" => (false, true),
+            "LO" | "LI" | "MI" => (true, false),
+            _ => (true, true),
+        };
+        for (sets, side) in [(sets_lower, "lower"), (sets_upper, "upper")] {
+            let c = &self.cols[j];
+            let previous = if side == "lower" { &c.lower_set } else { &c.upper_set };
+            if let (true, Some((first, how))) = (sets, previous) {
+                return self.syntax(format!(
+                    "column `{col}` gets a second {side} bound: `{shown}` (the first, `{how}`, is at line {first}; expected at most one BOUNDS line per side of a column)"
+                ));
+            }
+        }
         let c = &mut self.cols[j];
+        if sets_lower {
+            c.lower_set = Some((line, shown.clone()));
+        }
+        if sets_upper {
+            c.upper_set = Some((line, shown));
+        }
         c.default_binary = false;
-        c.bound_line = Some(self.line);
+        c.bound_line = Some(line);
         match kind.as_str() {
             "UP" | "UI" => {
                 c.ub = v;
-                if v < 0.0 && c.lb == 0.0 {
+                // The legacy rule: a negative upper bound without an explicit lower bound
+                // makes the lower bound -inf.
+                if v < 0.0 && c.lower_set.is_none() && c.lb == 0.0 {
                     c.lb = f64::NEG_INFINITY;
                 }
                 c.integer |= kind == "UI";

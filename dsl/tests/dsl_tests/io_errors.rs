@@ -234,3 +234,116 @@ fn garbage_never_panics() {
         }
     }
 }
+
+#[test]
+fn a_bound_on_an_undeclared_column_is_an_error() {
+    // A typo in BOUNDS used to create a new, unused column and drop the intended bound.
+    let text = "NAME t\nROWS\n N obj\n L c1\nCOLUMNS\n    X obj 1 c1 1\nBOUNDS\n LO BND XX 3.0\nENDATA\n";
+    check(text, 8, "BOUNDS section", "unknown column `XX` in a LO bound (expected a column declared in COLUMNS)");
+    for line in [" BV BND XX", " FR BND XX", " UP XX 2", " MI XX"] {
+        let text = format!("NAME t\nROWS\n N obj\nCOLUMNS\n    X obj 1\nBOUNDS\n{line}\nENDATA\n");
+        check(&text, 7, "BOUNDS section", "unknown column `XX`");
+    }
+}
+
+#[test]
+fn an_rhs_line_ending_with_a_name_without_a_value() {
+    let body = format!("{HEAD}    C1 c1 1\nRHS\n");
+    let text = format!("{body}    RHS c1 10.0 c2\nENDATA\n");
+    check(&text, 9, "RHS section", "the line ends with the row name `c2` without a value");
+    assert!(!err(&text).to_string().contains("unknown row"), "{}", err(&text));
+    check(&format!("{body}    RHS c1\nENDATA\n"), 9, "RHS section", "ends with the row name `c1` without a value");
+    let text = format!("{body}ENDATA\n").replace("RHS\n", "RANGES\n    RNG c1 2 c2\n");
+    check(&text, 9, "RANGES section", "ends with the row name `c2` without a value");
+}
+
+#[test]
+fn a_bound_line_with_a_vector_and_a_column_but_no_value() {
+    let text = format!("{HEAD}    x c1 1\nBOUNDS\n UP BND x\nENDATA\n");
+    check(&text, 9, "BOUNDS section", "bound type `UP` on column `x` has no value");
+}
+
+#[test]
+fn a_file_without_rows_is_rejected() {
+    check("ENDATA\n", 1, "before NAME", "ENDATA without a ROWS section");
+    check("NAME X\nENDATA\n", 2, "NAME section", "ENDATA without a ROWS section");
+    check("NAME X\nOBJSENSE\n    MAX\nENDATA\n", 4, "OBJSENSE section", "ENDATA without a ROWS section");
+}
+
+#[test]
+fn a_rows_section_without_an_objective_row_is_rejected() {
+    check(
+        "NAME t\nROWS\n L c1\nCOLUMNS\n    x c1 1\nENDATA\n",
+        2,
+        "ROWS section",
+        "the ROWS section has no objective row (expected an `N` row",
+    );
+    check("NAME t\nROWS\nENDATA\n", 2, "ROWS section", "no objective row");
+}
+
+#[test]
+fn bv_with_a_value_other_than_0_or_1() {
+    let body = format!("{HEAD}    x c1 1\nBOUNDS\n");
+    check(
+        &format!("{body} BV bnd x 5\nENDATA\n"),
+        9,
+        "BOUNDS section",
+        "BV bound of column `x` has the value `5` (expected no value, 0 or 1",
+    );
+    check(&format!("{body} BV bnd x yes\nENDATA\n"), 9, "BOUNDS section", "expected a number for the BV value");
+}
+
+#[test]
+fn a_second_bound_on_the_same_side_of_a_column() {
+    let body = format!("{HEAD}    x c1 1\nBOUNDS\n");
+    check(
+        &format!("{body} UP bnd x 4\n UP bnd x 5\nENDATA\n"),
+        10,
+        "BOUNDS section",
+        "column `x` gets a second upper bound: `UP 5` (the first, `UP 4`, is at line 9",
+    );
+    check(
+        &format!("{body} FX bnd x 3\n LO bnd x 1\nENDATA\n"),
+        10,
+        "BOUNDS section",
+        "column `x` gets a second lower bound: `LO 1` (the first, `FX 3`, is at line 9",
+    );
+    check(&format!("{body} MI bnd x\n FR bnd x\nENDATA\n"), 10, "BOUNDS section", "second lower bound: `FR`");
+    check(&format!("{body} BV bnd x\n UI bnd x 3\nENDATA\n"), 10, "BOUNDS section", "second upper bound: `UI 3`");
+}
+
+#[test]
+fn a_negative_upper_bound_after_an_explicit_zero_lower_bound_is_crossed() {
+    // The legacy "UP < 0 makes lb −inf" rule applies only when no lower bound was given.
+    let text = format!("{HEAD}    x c1 1\nBOUNDS\n LO bnd x 0\n UP bnd x -3\nENDATA\n");
+    check(&text, 10, "BOUNDS section", "bounds [0, -3] are invalid");
+}
+
+#[test]
+fn a_misaligned_line_in_a_fixed_file_is_the_one_blamed() {
+    // Names with spaces make this fixed format; line 7 has its row name one column too far
+    // left (column 14 must be blank), so detection falls back to free format, which fails at
+    // line 4.
+    let text = "\
+NAME          SPACED
+ROWS
+ N  COST
+ L  LIM 1
+COLUMNS
+    X ONE     COST               1.0   LIM 1              1.0
+    Y        LIM 1              2.0
+RHS
+    RHS       LIM 1              4.0
+ENDATA
+";
+    let e = err(text);
+    let shown = e.to_string();
+    assert_eq!(e.line(), Some(7), "{shown}");
+    assert!(shown.starts_with("line 7, COLUMNS section: this line does not fit the fixed MPS layout"), "{shown}");
+    assert!(shown.contains("column 14 holds `L`, expected a blank"), "{shown}");
+    assert!(shown.contains("line 4 has more fields than free format allows"), "{shown}");
+    // Aligned, the same file reads.
+    let fixed = text.replace("    Y        LIM 1", "    Y         LIM 1");
+    let m = read_mps(fixed.as_bytes()).unwrap();
+    assert_eq!(m.vars()[1].name, "Y");
+}

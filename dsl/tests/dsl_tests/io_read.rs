@@ -184,7 +184,7 @@ fn every_bound_type() {
     let m = parse(
         "NAME b\nROWS\n N obj\n L c\nCOLUMNS\n    up c 1\n    lo c 1\n    fx c 1\n    fr c 1\n    mi c 1\n    pl c 1\n    bv c 1\n\
          \x20   li c 1\n    ui c 1\n    neg c 1\n    negb c 1\n    inf c 1\nRHS\n    rhs c 1\nBOUNDS\n UP bnd up 4\n LO bnd lo -2\n FX bnd fx 3.5\n\
-         \x20FR bnd fr\n MI bnd mi\n UP bnd pl 5\n PL bnd pl\n BV bnd bv\n LI bnd li 2\n UI bnd ui 7\n UP bnd neg -3\n LO bnd negb -5\n UP bnd negb -3\n\
+         \x20FR bnd fr\n MI bnd mi\n PL bnd pl\n BV bnd bv\n LI bnd li 2\n UI bnd ui 7\n UP bnd neg -3\n LO bnd negb -5\n UP bnd negb -3\n\
          \x20UP bnd inf 1e30\n LO bnd inf -1e31\nENDATA\n",
     );
     let got: Vec<(&str, VarKind, f64, f64)> = m.vars().iter().map(|v| (v.name.as_str(), v.kind, v.lb, v.ub)).collect();
@@ -227,11 +227,33 @@ fn extra_n_rows_and_their_entries_are_ignored() {
 }
 
 #[test]
-fn a_column_named_only_in_bounds_is_created() {
-    let m = parse("NAME c\nROWS\n N obj\nCOLUMNS\n    x obj 1\nBOUNDS\n UP bnd y 2\nENDATA\n");
-    assert_eq!(m.num_vars(), 2);
-    assert_eq!(m.vars()[1].name, "y");
-    assert_eq!(m.vars()[1].ub, 2.0);
+fn a_marker_section_still_open_when_columns_ends_is_closed() {
+    // `infeasible-mip1.mps` (copied unchanged from HiGHS) has an 'INTORG' without 'INTEND':
+    // the columns after the marker are integer, the section ends with COLUMNS.
+    let m = parse("NAME m\nROWS\n N obj\n L c\nCOLUMNS\n    x c 1\n    M 'MARKER' 'INTORG'\n    y c 1\nRHS\n    rhs c 1\nENDATA\n");
+    assert_eq!(kinds(&m), (1, 0));
+    assert_eq!(m.vars()[0].kind, VarKind::Continuous);
+    assert_eq!(instance("infeasible-mip1").vars().iter().filter(|v| v.kind == VarKind::Binary).count(), 11);
+}
+
+#[test]
+fn bv_accepts_no_value_or_0_or_1_and_pl_lifts_the_binary_default() {
+    let m = parse(
+        "NAME b\nROWS\n N obj\nCOLUMNS\n    a obj 1\n    b obj 1\n    c obj 1\n    M 'MARKER' 'INTORG'\n    n obj 1\n    M 'MARKER' 'INTEND'\nBOUNDS\n BV bnd a\n BV bnd b 1\n BV bnd c 0\n PL bnd n\nENDATA\n",
+    );
+    let got: Vec<(VarKind, f64, f64)> = m.vars().iter().map(|v| (v.kind, v.lb, v.ub)).collect();
+    let b = (VarKind::Binary, 0.0, 1.0);
+    assert_eq!(got, vec![b, b, b, (VarKind::Integer, 0.0, f64::INFINITY)]);
+}
+
+#[test]
+fn bounds_on_different_sides_combine() {
+    let m = parse(
+        "NAME s\nROWS\n N obj\nCOLUMNS\n    x obj 1\n    y obj 1\n    z obj 1\nBOUNDS\n UP bnd x 4\n LO bnd x 1\n MI bnd y\n UP bnd y -2\n UP bnd z -3\n LO bnd z -7\nENDATA\n",
+    );
+    let got: Vec<(f64, f64)> = m.vars().iter().map(|v| (v.lb, v.ub)).collect();
+    // z: the negative UP first makes lb −inf (legacy rule), the explicit LO then sets it.
+    assert_eq!(got, vec![(1.0, 4.0), (f64::NEG_INFINITY, -2.0), (-7.0, -3.0)]);
 }
 
 #[test]

@@ -200,3 +200,23 @@ fn vector_names_avoid_row_and_column_names() {
     assert!(line(&["UP", "BND_1", "BND", "2"]) && line(&["LO", "BND_1", "RNG", "-1"]), "{text}");
     assert_same_model(&m, &round_trip(&m));
 }
+
+#[test]
+fn an_empty_model_and_a_column_without_coefficients_round_trip() {
+    // The writer always writes ROWS with the objective row, and gives a column with no
+    // coefficients a zero objective entry, so the reader's "no ROWS section" and "column not
+    // declared in COLUMNS" errors never hit its output.
+    let empty = Model::new("empty");
+    let text = mps_text(&plain(&empty));
+    assert!(text.contains("ROWS\n N  obj\n"), "{text}");
+    assert_same_model(&empty, &round_trip(&empty));
+
+    let mut m = Model::new("lonely");
+    let x = m.add_var(VarSpec::continuous(0.0, 2.0).named("x")).unwrap();
+    m.add_var(VarSpec::continuous(1.0, 3.0).named("unused")).unwrap();
+    m.add_var(VarSpec::integer(-2.0, 4.0).named("n")).unwrap();
+    m.minimize(x).unwrap();
+    let text = mps_text(&plain(&m));
+    assert!(text.contains("    unused    obj       0\n"), "{text}");
+    assert_same_model(&m, &round_trip(&m));
+}
