@@ -340,7 +340,7 @@ pub enum Before {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TrajectorySpec {
-    /// Time step (s), > 0.
+    /// Time step (s), at least [`MIN_DT`].
     pub dt: f64,
     /// What holds before the first pose: `"rest"` (default) or `"constant_velocity"`.
     #[serde(default)]
@@ -355,7 +355,7 @@ pub struct TrajectorySpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FingersSpec {
-    /// Number of fingers, ≥ 1.
+    /// Number of fingers, 1 to [`MAX_FINGERS`].
     pub count: usize,
     /// Box every finger stays in (world frame).
     pub workspace: BoxSpec,
@@ -379,11 +379,12 @@ pub struct BoxSpec {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ModelSpec {
-    /// Number M of McCormick pieces per bilinear term (CT8–CT9), ≥ 1. Default 4 (the paper).
+    /// Number M of McCormick pieces per bilinear term (CT8–CT9), 1 to [`MAX_MCCORMICK_PIECES`].
+    /// Default 4 (the paper).
     #[serde(default = "default_pieces")]
     pub mccormick_pieces: usize,
     /// Sides of the regular polygon circumscribed about the table-friction disc of a resting
-    /// vertex (transverse plane), ≥ 3. Default 8.
+    /// vertex (transverse plane), 3 to [`MAX_TABLE_POLYGON_SIDES`]. Default 8.
     #[serde(default = "default_sides")]
     pub table_polygon_sides: usize,
 }

@@ -182,16 +182,25 @@ pub fn run(a: Args) -> CliResult {
         }
     }
     if let Some(only) = &a.only {
-        let missing = only.iter().find(|n| !scenes.iter().any(|s| s.name() == n.as_str()));
-        for (f, e) in unloadable {
+        for (f, e) in &unloadable {
             let named = f.file_stem().is_some_and(|s| only.iter().any(|n| s.to_string_lossy() == n.as_str()));
-            if named || missing.is_some() {
-                return Err(e.into());
+            if named {
+                return Err(e.to_string().into());
             }
-            eprintln!("warning: skipped `{}` (not named by --only), which does not load: {e}", f.display());
         }
-        if let Some(missing) = missing {
-            return Err(format!("--only: no scene named `{missing}` in `{}`", dir.display()).into());
+        if let Some(missing) = only.iter().find(|n| !scenes.iter().any(|s| s.name() == n.as_str())) {
+            // one of the files that do not load may hold it (a scene's `name` may differ from
+            // its file's): say so
+            let broken: Vec<String> = unloadable.iter().map(|(f, e)| format!("`{}`: {e}", f.display())).collect();
+            let also = if broken.is_empty() {
+                String::new()
+            } else {
+                format!("; these files do not load: {}", broken.join("; "))
+            };
+            return Err(format!("--only: no scene named `{missing}` in `{}`{also}", dir.display()).into());
+        }
+        for (f, e) in unloadable {
+            eprintln!("warning: skipped `{}` (not named by --only), which does not load: {e}", f.display());
         }
         scenes.retain(|s| only.iter().any(|n| n == s.name()));
     }

@@ -30,6 +30,7 @@ pub fn run(a: Args) -> CliResult {
             .into())
         }
     };
+    super::solver_args::check_output_path("output", &a.output)?;
     let model = read_mps_file(&a.input)?;
     // No passes: the file is written as the model is.
     let form = lower(&model, &LowerOptions::plain())?.form;

@@ -1,6 +1,6 @@
 //! `mico mps FILE.mps [--backend highs|bnb] [--time-limit S] [--gap G] [--threads N] [--json OUT.json]`
 
-use super::solver_args::{print_race_lines, SolverArgs};
+use super::solver_args::{check_output_path, print_race_lines, SolverArgs};
 use super::CliResult;
 use mico::backends::{solve_model, Status};
 use mico::dsl::io::read_mps_file;
@@ -23,6 +23,9 @@ pub struct Args {
 pub fn run(a: Args) -> CliResult {
     let kind = a.solver.backend()?;
     let opts = a.solver.options()?;
+    if let Some(p) = &a.json {
+        check_output_path("--json", p)?;
+    }
     let model = read_mps_file(&a.file)?;
     let r = solve_model(&model, kind, &LowerOptions::default(), &opts)?;
     let fmt = |x: Option<f64>| x.map(|v| format!("{v:.10e}")).unwrap_or_else(|| "-".into());

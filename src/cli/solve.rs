@@ -29,11 +29,12 @@ pub struct ModelArgs {
     /// McCormick cell selection: `hull` or `bigm`.
     #[arg(long, default_value = "hull", value_parser = parse_mccormick)]
     pub mccormick: McCormickForm,
-    /// Cost terms, comma-separated among `force`, `acceleration`, `margin`.
+    /// Cost terms, comma-separated among `force`, `acceleration`, `margin`, each at most once;
+    /// or `none` (no cost: any feasible plan is optimal).
     #[arg(long, default_value = "force,acceleration,margin")]
     pub cost: CostTerms,
-    /// Override the scene's number of McCormick pieces.
-    #[arg(long)]
+    /// Override the scene's number of McCormick pieces (1 to 64).
+    #[arg(long, value_parser = parse_pieces)]
     pub pieces: Option<usize>,
     /// Branching priorities on the binaries (facets, then regions, then McCormick cells):
     /// `on` or `off`. Only the `bnb` backend uses them; HiGHS takes none.
@@ -55,6 +56,15 @@ pub struct ModelArgs {
     /// box and the whole facet (`off`).
     #[arg(long, default_value = "on", value_parser = parse_on_off, action = clap::ArgAction::Set)]
     pub reach: bool,
+}
+
+/// `--pieces`: 1 to [`mico::contact::scene::MAX_MCCORMICK_PIECES`].
+fn parse_pieces(s: &str) -> Result<usize, String> {
+    let max = mico::contact::scene::MAX_MCCORMICK_PIECES;
+    match s.parse::<usize>() {
+        Ok(n) if (1..=max).contains(&n) => Ok(n),
+        _ => Err(format!("`{s}`: expected a number of pieces between 1 and {max}")),
+    }
 }
 
 /// `on` / `off`.
@@ -241,6 +251,11 @@ pub fn run(a: Args) -> CliResult {
         if let Some(p) = &a.write_lp {
             write_lp(form, create(p)?)?;
         }
+    } else if a.write_mps.is_some() || a.write_lp.is_some() {
+        eprintln!(
+            "warning: --write-mps / --write-lp: nothing written: the model's bound propagation proved the scene \
+             infeasible before a standard form was built"
+        );
     }
     let (plan, exact) = if a.exact {
         let e = plan_exact(&scene, &opts, &ExactOptions { tolerance, tighten_passes, ..defaults })?;

@@ -273,6 +273,8 @@ fn nonsense_solver_flags_are_errors_that_name_the_flag() {
     assert!(fails(&["mps", &mps, "--gap", "2"]).contains("--gap 2 is invalid"));
     assert!(fails(&["mps", &mps, "--gap", "1"]).contains("[0, 1)"));
     assert!(fails(&["mps", &mps, "--threads", "100000"]).contains("--threads 100000 is invalid"));
+    assert!(fails(&["mps", &mps, "--json", "/no/such/folder/r.json"]).contains("does not exist"));
+    assert!(fails(&["convert", &mps, "/no/such/folder/m.lp"]).contains("does not exist"));
 }
 
 #[test]
@@ -280,6 +282,7 @@ fn solve_checks_its_flags_and_output_paths_before_solving() {
     let scene = root().join("contact/scenes/block_lift_1f.toml").display().to_string();
     assert!(fails(&["solve", &scene, "--cost", ","]).contains("empty cost term"));
     assert!(fails(&["solve", &scene, "--cost", "force,force"]).contains("listed twice"));
+    assert!(fails(&["solve", &scene, "--pieces", "65"]).contains("between 1 and 64"));
     // exact-mode settings without exact mode would be ignored
     assert!(fails(&["solve", &scene, "--tolerance", "1e-3"]).contains("--exact"));
     assert!(fails(&["solve", &scene, "--tighten-passes", "0"]).contains("--exact"));
@@ -313,8 +316,12 @@ fn bench_only_skips_a_broken_scene_it_was_not_asked_for() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(String::from_utf8_lossy(&o.stderr).contains("skipped"), "the broken scene is reported");
     assert!(String::from_utf8_lossy(&o.stdout).contains("block_lift_1f"));
-    // named, the broken scene is an error
-    fails(&["bench", "--scenes", d, "--only", "broken", "--repeat", "1"]);
+    // named, the broken scene's own error is the answer
+    let e = fails(&["bench", "--scenes", d, "--only", "broken", "--repeat", "1"]);
+    assert!(e.contains("broken.toml") && e.contains("mass"), "{e}");
+    // a name that no loaded scene has: that is the error, and the broken file is listed
+    let e = fails(&["bench", "--scenes", d, "--only", "typo", "--repeat", "1"]);
+    assert!(e.contains("no scene named `typo`") && e.contains("broken.toml"), "{e}");
 }
 
 #[test]
@@ -325,6 +332,11 @@ fn a_scene_decided_by_bound_propagation_says_why() {
     assert!(out.contains("backend    none"), "{out}");
     assert!(out.contains("reason     bound propagation"), "{out}");
     assert!(out.contains("verdict    proven_infeasible"), "{out}");
+    // there is no standard form to write: said, not silently skipped
+    let mps = tmp("unreachable_regions.mps");
+    let o = mico(&["solve", &data("unreachable_regions.toml"), "--write-mps", mps.to_str().unwrap()]);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("nothing written"));
+    assert!(!mps.exists());
     // a scene the backends decide has no such line
     let o = mico(&["solve", &root().join("contact/scenes/block_lift_1f.toml").display().to_string()]);
     assert!(!String::from_utf8_lossy(&o.stdout).contains("reason "));

@@ -163,7 +163,8 @@ pub struct FormulationOptions {
     pub torque: TorqueForm,
     /// How McCormick cells are selected (hull or big-M).
     pub mccormick_form: McCormickForm,
-    /// Override of the scene's number of McCormick pieces.
+    /// Override of the scene's number of McCormick pieces, 1 to
+    /// [`crate::scene::MAX_MCCORMICK_PIECES`].
     pub pieces: Option<usize>,
     /// Cost terms.
     pub cost: CostTerms,

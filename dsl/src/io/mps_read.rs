@@ -277,6 +277,11 @@ fn detect(lines: &[String]) -> Detection {
                 if d.misfit.is_none() {
                     d.misfit = Some((i + 1, section.to_string(), reason));
                 }
+                if d.misfits >= 2 {
+                    // neither `fixed()` nor `blame()` can change any more (a free file misfits
+                    // on almost every line: stop scanning it)
+                    break;
+                }
             }
         }
     }
