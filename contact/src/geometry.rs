@@ -448,8 +448,45 @@ pub fn penetration_depth(vertices: &[Vec2], p: Vec2) -> f64 {
     }
 }
 
+/// The part of the square `[−half, half]²` inside every half-plane, as a counter-clockwise
+/// polygon (Sutherland–Hodgman clipping); empty when nothing of the square is left.
+pub fn clip_square(planes: &[HalfPlane], half: f64) -> Vec<Vec2> {
+    let mut poly = vec![Vec2::new(-half, -half), Vec2::new(half, -half), Vec2::new(half, half), Vec2::new(-half, half)];
+    for h in planes {
+        let mut next = Vec::with_capacity(poly.len() + 1);
+        for i in 0..poly.len() {
+            let (p, q) = (poly[i], poly[(i + 1) % poly.len()]);
+            let (vp, vq) = (h.violation(p), h.violation(q));
+            if vp <= 0.0 {
+                next.push(p);
+            }
+            if (vp < 0.0 && vq > 0.0) || (vp > 0.0 && vq < 0.0) {
+                next.push(p + (q - p) * (vp / (vp - vq)));
+            }
+        }
+        poly = next;
+        if poly.is_empty() {
+            break;
+        }
+    }
+    poly
+}
+
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn clipping_the_square_by_half_planes() {
+        use super::{clip_square, signed_area, HalfPlane, Vec2};
+        // x ≤ 0.5 and y ≥ −0.25 leave a 1.5 × 1.25 rectangle of the unit square [−1, 1]²
+        let planes = [HalfPlane::new(Vec2::new(1.0, 0.0), 0.5), HalfPlane::new(Vec2::new(0.0, -1.0), 0.25)];
+        assert!((signed_area(&clip_square(&planes, 1.0)) - 1.5 * 1.25).abs() < 1e-12);
+        // opposite half-planes that do not meet leave nothing
+        let apart = [HalfPlane::new(Vec2::new(1.0, 0.0), -0.1), HalfPlane::new(Vec2::new(-1.0, 0.0), -0.1)];
+        assert!(clip_square(&apart, 1.0).is_empty());
+        // no half-plane: the square itself
+        assert!((signed_area(&clip_square(&[], 2.0)) - 16.0).abs() < 1e-12);
+    }
+
     use super::*;
 
     fn square() -> Vec<Vec2> {

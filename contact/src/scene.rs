@@ -28,8 +28,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::friction::{circumscribed_polygon, FrictionCone};
 use crate::geometry::{
-    centroid, closest_on_segment, first_self_intersection, is_convex_ccw, polar_moment_about_centroid, signed_area,
-    Aabb, HalfPlane, Pose, Vec2,
+    centroid, clip_square, closest_on_segment, first_self_intersection, is_convex_ccw, polar_moment_about_centroid,
+    signed_area, Aabb, HalfPlane, Pose, Vec2,
 };
 use crate::kinematics::Kinematics;
 
@@ -1517,6 +1517,20 @@ fn build_regions(spec: &RegionsSpec, object: &Object, env: &Environment) -> Resu
                     .enumerate()
                     .map(|(k, h)| half_plane(&format!("{field}.world[{k}]"), h))
                     .collect::<Result<Vec<_>, _>>()?;
+                // Each frame's half-planes must leave room for a finger: an empty set would make
+                // every plan infeasible with a reason only bound propagation's report gives.
+                for (frame, planes, specs) in [("object", &object, &r.object), ("world", &world, &r.world)] {
+                    let part = clip_square(planes, 2.0 * MAX_MAGNITUDE);
+                    if signed_area(&part) <= 1e-12 {
+                        let shown: Vec<String> =
+                            specs.iter().map(|h| format!("{{ a = {}, b = {} }}", fmt_pt(h.a), h.b)).collect();
+                        return Err(SceneError::invalid(
+                            format!("{field}.{frame}"),
+                            format!("[{}]", shown.join(", ")),
+                            "half-planes whose intersection has an interior (a place a finger can be)",
+                        ));
+                    }
+                }
                 out.push(Region {
                     name: r.name.clone().unwrap_or_else(|| format!("region{i}")),
                     object,

@@ -411,6 +411,21 @@ fn region_errors() {
     let zero = BASE.to_string()
         + "\n[regions]\nmode = \"explicit\"\n[[regions.list]]\nobject = [{ a = [0.0, 0.0], b = 1.0 }]\n";
     invalid(&zero, "regions.list[0].object[0]", "non-zero");
+    // x ≤ −0.05 and x ≥ 0.05: no point, so no plan could ever use the region
+    let empty = BASE.to_string()
+        + "\n[regions]\nmode = \"explicit\"\n[[regions.list]]\n\
+           object = [{ a = [1.0, 0.0], b = -0.05 }, { a = [-1.0, 0.0], b = -0.05 }]\n";
+    invalid(&empty, "regions.list[0].object", "has an interior");
+    // a line (x ≤ 0 and x ≥ 0) has no interior either; in the world frame too
+    let line = BASE.to_string()
+        + "\n[regions]\nmode = \"explicit\"\n[[regions.list]]\n\
+           world = [{ a = [1.0, 0.0], b = 0.0 }, { a = [-1.0, 0.0], b = 0.0 }]\n";
+    invalid(&line, "regions.list[0].world", "has an interior");
+    // a thin but real slab is fine
+    let slab = BASE.to_string()
+        + "\n[regions]\nmode = \"explicit\"\n[[regions.list]]\n\
+           world = [{ a = [1.0, 0.0], b = 0.001 }, { a = [-1.0, 0.0], b = 0.0 }]\n";
+    assert!(Scene::from_toml_str(&slab).is_ok());
     let auto_list =
         BASE.to_string() + "\n[regions]\nmode = \"auto\"\n[[regions.list]]\nobject = [{ a = [1.0, 0.0], b = 1.0 }]\n";
     invalid(&auto_list, "regions.list", "auto");
