@@ -1,7 +1,7 @@
 //! The solver flags shared by `mico mps` and `mico solve`, and the lines both print about how
 //! the race went.
 
-use mico::backends::{BackendKind, SolveOptions, SolveReport};
+use mico::backends::{BackendError, BackendKind, SolveOptions, SolveReport};
 use std::error::Error;
 use std::time::Duration;
 
@@ -33,17 +33,6 @@ impl SolverArgs {
 
     /// The solve options these flags describe, validated.
     pub fn options(&self) -> Result<SolveOptions, Box<dyn Error>> {
-        if !(self.gap >= 0.0 && self.gap < 1.0) {
-            return Err(format!("--gap {} is invalid: expected a relative gap in [0, 1)", self.gap).into());
-        }
-        if !(1..=mico::backends::MAX_THREADS).contains(&self.threads) {
-            return Err(format!(
-                "--threads {} is invalid: expected between 1 and {}",
-                self.threads,
-                mico::backends::MAX_THREADS
-            )
-            .into());
-        }
         let opts = SolveOptions {
             time_limit: time_limit(self.time_limit)?,
             rel_gap: self.gap,
@@ -51,7 +40,20 @@ impl SolverArgs {
             verbose: self.verbose,
             ..SolveOptions::default()
         };
-        opts.validate()?;
+        // the library's check, its messages in terms of these flags
+        opts.validate().map_err(|e| -> Box<dyn Error> {
+            let invalid =
+                |flag: &str, value: String, expected: &str| format!("{flag} {value} is invalid: expected {expected}");
+            match e {
+                BackendError::InvalidOption { option: "rel_gap", value, expected } => {
+                    invalid("--gap", value, expected).into()
+                }
+                BackendError::InvalidOption { option: "threads", value, expected } => {
+                    invalid("--threads", value, expected).into()
+                }
+                other => other.into(),
+            }
+        })?;
         Ok(opts)
     }
 }

@@ -379,12 +379,18 @@ struct ColData {
     default_binary: bool,
     lb: f64,
     ub: f64,
-    bound_line: Option<usize>,
     /// The BOUNDS line that set the lower side, and how (`"LO 3"`), to reject a second one.
     lower_set: Option<(usize, String)>,
     /// Likewise for the upper side.
     upper_set: Option<(usize, String)>,
     cost: Option<f64>,
+}
+
+impl ColData {
+    /// The last BOUNDS line that set either side of the column.
+    fn last_bound_line(&self) -> Option<usize> {
+        [&self.lower_set, &self.upper_set].into_iter().flatten().map(|(line, _)| *line).max()
+    }
 }
 
 struct Parser {
@@ -776,7 +782,6 @@ impl Parser {
                     default_binary: self.in_markers,
                     lb: 0.0,
                     ub: f64::INFINITY,
-                    bound_line: None,
                     lower_set: None,
                     upper_set: None,
                     cost: None,
@@ -987,7 +992,6 @@ impl Parser {
             c.upper_set = Some((line, shown));
         }
         c.default_binary = false;
-        c.bound_line = Some(line);
         match kind.as_str() {
             "UP" | "UI" => {
                 c.ub = v;
@@ -1082,7 +1086,7 @@ impl Parser {
             } else {
                 VarSpec::continuous(lb, ub)
             };
-            let (line, section) = match c.bound_line {
+            let (line, section) = match c.last_bound_line() {
                 Some(l) => (l, Section::Bounds),
                 None => (c.line, Section::Columns),
             };
