@@ -9,12 +9,13 @@
 //! The perspective `w·(cᵀx + b)²/z` equals the square at `z = 1` and is 0 at `z = 0` only when
 //! the inner value is 0 there; a relaxation built on it cuts off any point with `z = 0` and a
 //! nonzero inner value. So the claim must hold on every feasible point, and it is proved here,
-//! soundly: fix `z` at 0, run bound propagation over every row of the standard form, and require
+//! soundly: fix `z` at 0, propagate that change through the rows it reaches
+//! ([`super::propagate::LocalPropagation`], the same row rule as the sweeps), and require
 //! the interval of `cᵀx + b` over the propagated bounds to be `[0, 0]` up to propagation's
 //! rounding margin. (Propagation proving `z = 0` infeasible proves the claim too.) A claim that
 //! holds but that propagation cannot see (it needs an LP) is rejected, with the interval found.
 
-use super::propagate::{propagate, PropagationOptions};
+use super::propagate::{LocalPropagation, PropagationOptions};
 use super::LowerError;
 use crate::standard_form::{Column, SquareTerm, StandardForm};
 
@@ -28,16 +29,15 @@ pub fn check(form: &StandardForm, opts: &PropagationOptions) -> Result<(), Lower
     let mut switches: Vec<usize> = terms.iter().filter_map(|t| t.on).collect();
     switches.sort_unstable();
     switches.dedup();
-    let opts = PropagationOptions { enabled: true, ..opts.clone() };
+    // Fixing one switch reaches only the rows near it: local propagation keeps the check
+    // linear in the model's size (sweeping every row per switch was quadratic in T).
+    let mut local = LocalPropagation::new(&form.columns, &form.rows, opts);
     for z in switches {
-        let mut cols: Vec<Column> = form.columns.clone();
-        cols[z].lb = 0.0;
-        cols[z].ub = 0.0;
-        if propagate(&mut cols, &form.rows, &opts).is_err() {
+        let Ok((cols, _)) = local.fix(z, 0.0, 0.0) else {
             continue; // z = 0 is infeasible: nothing to check
-        }
+        };
         for (k, t) in terms.iter().enumerate().filter(|(_, t)| t.on == Some(z)) {
-            let (lo, hi) = interval(t, &cols);
+            let (lo, hi) = interval(t, cols);
             let scale = 1.0 + magnitude(t, &form.columns);
             if !(lo >= -VANISHING_TOL * scale && hi <= VANISHING_TOL * scale) {
                 return Err(LowerError::OnOffSquare {
@@ -45,7 +45,7 @@ pub fn check(form: &StandardForm, opts: &PropagationOptions) -> Result<(), Lower
                     on: form.columns[z].name.clone(),
                     lo,
                     hi,
-                    widest: widest(t, &cols).unwrap_or_default(),
+                    widest: widest(t, cols).unwrap_or_default(),
                 });
             }
         }

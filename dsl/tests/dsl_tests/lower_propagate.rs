@@ -4,7 +4,7 @@
 
 use crate::common;
 
-use mico_dsl::lower::propagate::{propagate, PropagationOptions};
+use mico_dsl::lower::propagate::{propagate, LocalPropagation, PropagationOptions};
 use mico_dsl::{lower, LinExpr, LinearConstraint, LowerError, LowerOptions, Model, Var, VarSpec};
 use proptest::prelude::*;
 
@@ -196,6 +196,78 @@ proptest! {
     fn derived_bounds_are_valid_at_mixed_magnitudes(s in system(vec![1.0, 1e4, 1e8])) {
         check_system(&s)?;
     }
+}
+
+/// Local propagation of fixing one column at one point's value: every point with that value
+/// stays inside the propagated bounds (the change cannot be infeasible, the point satisfies
+/// every row); when no row reached its visit limit, the result is a fixed point of the sweeps;
+/// and a second change starts again from the base bounds (it equals a fresh propagator's).
+fn check_local(s: &System, col: usize, point: usize) -> Result<(), TestCaseError> {
+    let (m, points) = build(s);
+    let opts = LowerOptions::default();
+    let l = lower(&m, &opts).map_err(|e| TestCaseError::fail(format!("feasible system reported: {e}")))?;
+    let (cols, rows) = (&l.form.columns, &l.form.rows);
+    let j = col % cols.len();
+    let p = &points[point % points.len()];
+    let mut local = LocalPropagation::new(cols, rows, &opts.propagation);
+    // A first change elsewhere, so that the checked one also tests the reset.
+    let other = (j + 1) % cols.len();
+    let _ = local.fix(other, p[other], p[other]);
+    let (got, stats) = local
+        .fix(j, p[j], p[j])
+        .map_err(|c| TestCaseError::fail(format!("x{j} = {} called infeasible: {c:?}", p[j])))?;
+    let got = got.to_vec();
+    for (k, c) in got.iter().enumerate() {
+        prop_assert!(c.lb >= cols[k].lb && c.ub <= cols[k].ub, "{}: wider than the base bounds", c.name);
+        for q in points.iter().filter(|q| q[j] == p[j]) {
+            prop_assert!(c.lb <= q[k] && q[k] <= c.ub, "{}: value {} cut off by [{}, {}]", c.name, q[k], c.lb, c.ub);
+        }
+    }
+    if stats.passes < opts.propagation.max_passes {
+        let mut again = got.clone();
+        let sweep = propagate(&mut again, rows, &opts.propagation).unwrap();
+        prop_assert_eq!(sweep.tightenings, 0, "not a fixed point: {:?}", stats);
+    }
+    let mut fresh = LocalPropagation::new(cols, rows, &opts.propagation);
+    let (alone, _) = fresh.fix(j, p[j], p[j]).unwrap();
+    prop_assert_eq!(alone.to_vec(), got, "the second change kept bounds of the first");
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(common::config(1000, 0x9809_0003))]
+    #[test]
+    fn local_propagation_of_a_fixed_column_keeps_the_points_and_reaches_a_fixed_point(
+        s in system(vec![1.0, 0.25, 3.0]),
+        col in 0usize..4,
+        point in 0usize..5,
+    ) {
+        check_local(&s, col, point)?;
+    }
+}
+
+#[test]
+fn local_propagation_follows_a_chain_and_reports_a_crossing() {
+    // x0 = x1 = … = x5 on [0, 10], and x5 ≤ 4: fixing x0 at 2 reaches x5, fixing it at 7 crosses.
+    let mut m = Model::new("chain");
+    let xs: Vec<Var> =
+        (0..6).map(|i| m.add_var(VarSpec::continuous(0.0, 10.0).named(format!("x{i}"))).unwrap()).collect();
+    for w in xs.windows(2) {
+        m.add(LinearConstraint::equals(w[0] - w[1], 0.0)).unwrap();
+    }
+    m.add(LinearConstraint::leq(xs[5], 4.0).named("cap")).unwrap();
+    let opts = LowerOptions::plain();
+    let l = lower(&m, &opts).unwrap();
+    let mut local = LocalPropagation::new(&l.form.columns, &l.form.rows, &PropagationOptions::default());
+    let (cols, _) = local.fix(0, 2.0, 2.0).unwrap();
+    for c in cols {
+        assert!((c.lb - 2.0).abs() < 1e-9 && (c.ub - 2.0).abs() < 1e-9, "{}: [{}, {}]", c.name, c.lb, c.ub);
+    }
+    let crossed = local.fix(0, 7.0, 7.0).unwrap_err();
+    assert!(crossed.rows.contains(&"cap".to_string()), "{crossed:?}");
+    // After a crossing, the next change starts from the base bounds again.
+    let (cols, _) = local.fix(3, 1.0, 1.0).unwrap();
+    assert!(cols.iter().all(|c| (c.ub - 1.0).abs() < 1e-9), "{cols:?}");
 }
 
 #[test]
