@@ -7,7 +7,11 @@ use std::process::ExitCode;
 
 fn main() -> ExitCode {
     let args = cli::Cli::parse();
-    match cli::run(args) {
+    let result = cli::run(args);
+    // A race returns before its loser stops (its output is printed by now): let the loser
+    // reach its stop check, so that the process never exits under a solver still running.
+    mico::backends::race::join_stragglers();
+    match result {
         Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e}");

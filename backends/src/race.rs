@@ -25,8 +25,13 @@
 //! A loser stops at its next check of the signal: `bnb` between the interior-point iterations
 //! of its node solves, HiGHS at its interrupt callbacks (between the simplex iterations of an LP
 //! or QP, and at the MIP solver's limit checks, which its presolve and its node LPs do not
-//! reach). The race waits for every entrant to stop, and its time includes that wait: 1–20 ms
-//! on four scenes of the problem set (BENCHMARKS.md, "The problem set with the race").
+//! reach). **The race returns as soon as the winner decides**, without waiting for the losers:
+//! HiGHS in its presolve took up to 180 ms to reach a check (the 2-finger lift, the in-place
+//! rotation), and the caller has its answer by then. The losers keep their thread until they
+//! stop, and each is left in a registry: [`join_stragglers`] waits for them (the bench calls it
+//! between runs, outside the timed part, so that a run never shares the cores with the last
+//! run's loser). Until a loser stops it may still publish to the exchange; it no longer calls
+//! the caller's progress callback, which the race closes before it returns.
 //!
 //! When no backend decides (every one at a limit, or failed), the report with an incumbent and
 //! the smaller gap is returned (an incumbent beats none, a bound breaks the tie), and the notes
@@ -34,14 +39,63 @@
 //! with the first error.
 
 use crate::exchange::IncumbentExchange;
+use crate::options::{Progress, ProgressCallback};
 use crate::{Backend, BackendError, BackendKind, SolveOptions, SolveReport, Status};
 use mico_dsl::StandardForm;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{mpsc, Arc};
+use std::sync::{mpsc, Arc, Mutex, PoisonError, RwLock};
+use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 /// How often the race looks at the caller's own [`SolveOptions::interrupt`] while it waits.
 const POLL: Duration = Duration::from_millis(5);
+
+/// The threads of losers that were still stopping when their race returned.
+static STRAGGLERS: Mutex<Vec<JoinHandle<()>>> = Mutex::new(Vec::new());
+
+/// Waits until every loser that a race left running has stopped (see the module
+/// documentation). A loser stops at its next check of the race's stop signal, usually within
+/// milliseconds; call this before timing another solve, or before a process's work is done.
+pub fn join_stragglers() {
+    let handles = std::mem::take(&mut *STRAGGLERS.lock().unwrap_or_else(PoisonError::into_inner));
+    for h in handles {
+        // an entrant's panic is caught inside its thread: a join error cannot carry one
+        let _ = h.join();
+    }
+}
+
+/// How many losers of past races are still running.
+pub fn stragglers_running() -> usize {
+    let mut list = STRAGGLERS.lock().unwrap_or_else(PoisonError::into_inner);
+    list.retain(|h| !h.is_finished());
+    list.len()
+}
+
+/// The caller's progress callback behind a gate the race closes before it returns, so that a
+/// loser still stopping cannot call it afterwards. The lock makes closing wait for a call in
+/// progress.
+struct ProgressGate {
+    open: Arc<RwLock<bool>>,
+}
+
+impl ProgressGate {
+    /// The gate, and the callback to hand the entrants in place of `inner`.
+    fn new(inner: ProgressCallback) -> (Self, ProgressCallback) {
+        let open = Arc::new(RwLock::new(true));
+        let gate = open.clone();
+        let gated: ProgressCallback = Arc::new(move |p: &Progress| {
+            let is_open = gate.read().unwrap_or_else(PoisonError::into_inner);
+            if *is_open {
+                inner(p);
+            }
+        });
+        (ProgressGate { open }, gated)
+    }
+
+    fn close(&self) {
+        *self.open.write().unwrap_or_else(PoisonError::into_inner) = false;
+    }
+}
 
 /// The race over every compiled backend (see the module documentation).
 #[derive(Clone, Copy, Debug, Default)]
@@ -129,46 +183,90 @@ impl Backend for RaceBackend {
         let exchange = opts
             .exchange_for(form)
             .unwrap_or_else(|| Arc::new(IncumbentExchange::new(form, opts.feasibility_tol, opts.bnb.integrality_tol)));
-        let entrant_opts = SolveOptions { interrupt: Some(stop.clone()), exchange: Some(exchange), ..opts.clone() };
+        let (gate, progress) = match opts.progress.clone() {
+            Some(cb) => {
+                let (g, p) = ProgressGate::new(cb);
+                (Some(g), Some(p))
+            }
+            None => (None, None),
+        };
+        let entrant_opts =
+            SolveOptions { interrupt: Some(stop.clone()), exchange: Some(exchange), progress, ..opts.clone() };
+        // Owned by the entrants' threads, which may outlive this call (losers still stopping).
+        let shared_form = Arc::new(form.clone());
         let mut finishes: Vec<Finish> = Vec::with_capacity(entrants.len());
         let mut winner: Option<usize> = None;
-        std::thread::scope(|scope| {
-            let (tx, rx) = mpsc::channel::<Finish>();
-            for &kind in &entrants {
-                let tx = tx.clone();
-                let o = &entrant_opts;
-                scope.spawn(move || {
-                    // a panicking entrant loses (as one returning an error), and the race goes on
-                    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                        kind.instance().and_then(|b| b.solve(form, o))
-                    }))
-                    .unwrap_or_else(|_| {
-                        Err(BackendError::Solver { backend: kind.name(), detail: "the solve panicked".into() })
-                    });
-                    // the receiver outlives every sender in this scope
-                    let _ = tx.send(Finish { kind, result, seconds: started.elapsed().as_secs_f64() });
+        let (tx, rx) = mpsc::channel::<Finish>();
+        let mut handles: Vec<(BackendKind, JoinHandle<()>)> = Vec::with_capacity(entrants.len());
+        for &kind in &entrants {
+            let tx = tx.clone();
+            let o = entrant_opts.clone();
+            let f = shared_form.clone();
+            let spawned = std::thread::Builder::new().name(format!("race-{kind}")).spawn(move || {
+                // a panicking entrant loses (as one returning an error), and the race goes on
+                let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    kind.instance().and_then(|b| b.solve(&f, &o))
+                }))
+                .unwrap_or_else(|_| {
+                    Err(BackendError::Solver { backend: kind.name(), detail: "the solve panicked".into() })
                 });
+                // the race may have returned already: a loser's result then goes nowhere
+                let _ = tx.send(Finish { kind, result, seconds: started.elapsed().as_secs_f64() });
+            });
+            match spawned {
+                Ok(h) => handles.push((kind, h)),
+                Err(e) => finishes.push(Finish {
+                    kind,
+                    result: Err(BackendError::Solver { backend: kind.name(), detail: format!("no thread: {e}") }),
+                    seconds: started.elapsed().as_secs_f64(),
+                }),
             }
-            drop(tx);
-            while finishes.len() < entrants.len() {
-                match rx.recv_timeout(POLL) {
-                    Ok(f) => {
-                        if winner.is_none() && f.result.as_ref().is_ok_and(decides) {
-                            stop.store(true, Ordering::Relaxed);
-                            winner = Some(finishes.len());
-                        }
-                        finishes.push(f);
+        }
+        drop(tx);
+        let mut stopped_at: Option<f64> = None;
+        while finishes.len() < entrants.len() && winner.is_none() {
+            match rx.recv_timeout(POLL) {
+                Ok(f) => {
+                    if f.result.as_ref().is_ok_and(decides) {
+                        stop.store(true, Ordering::Relaxed);
+                        stopped_at = Some(started.elapsed().as_secs_f64());
+                        winner = Some(finishes.len());
                     }
-                    Err(mpsc::RecvTimeoutError::Timeout) => {
-                        if opts.interrupted() {
-                            stop.store(true, Ordering::Relaxed);
-                        }
+                    finishes.push(f);
+                }
+                Err(mpsc::RecvTimeoutError::Timeout) => {
+                    if opts.interrupted() {
+                        stop.store(true, Ordering::Relaxed);
                     }
-                    // every entrant has sent
-                    Err(mpsc::RecvTimeoutError::Disconnected) => break,
+                }
+                // every entrant has sent
+                Err(mpsc::RecvTimeoutError::Disconnected) => break,
+            }
+        }
+        // Losers that already stopped are reported as they ended; the others are left to stop.
+        while let Ok(f) = rx.try_recv() {
+            finishes.push(f);
+        }
+        if let Some(g) = &gate {
+            g.close();
+        }
+        let mut left: Vec<String> = Vec::new();
+        {
+            let mut list = STRAGGLERS.lock().unwrap_or_else(PoisonError::into_inner);
+            list.retain(|h| !h.is_finished());
+            for (kind, h) in handles {
+                if finishes.iter().any(|f| f.kind == kind) {
+                    // it has sent its result: only the thread's exit is left
+                    let _ = h.join();
+                } else {
+                    left.push(format!(
+                        "{kind} told to stop after {:.3} s, still stopping at return",
+                        stopped_at.unwrap_or_default()
+                    ));
+                    list.push(h);
                 }
             }
-        });
+        }
         let others = |keep: usize| -> Vec<String> {
             finishes.iter().enumerate().filter(|(i, _)| *i != keep).map(|(_, f)| describe(f)).collect()
         };
@@ -185,14 +283,15 @@ impl Backend for RaceBackend {
             let first = finishes.into_iter().map(|f| f.result).find_map(Result::err);
             return Err(first.unwrap_or_else(nothing_compiled));
         };
-        let rest = others(i);
+        let mut rest = others(i);
+        rest.extend(left);
         let f = finishes.swap_remove(i);
         let seconds = f.seconds;
         let kind = f.kind;
         let mut report = f.result?;
         let how = if winner.is_some() { "decided first" } else { "holds the better result (no backend decided)" };
         report.notes.push(format!("{NOTE_PREFIX}{kind} {how} after {seconds:.3} s; {}", rest.join("; ")));
-        // the race's own clock: until every entrant has stopped
+        // the race's own clock: until it returns (losers still stopping are not waited for)
         report.seconds = started.elapsed().as_secs_f64();
         Ok(report)
     }
@@ -221,6 +320,23 @@ mod tests {
             r.values = Some(vec![]);
         }
         r
+    }
+
+    #[test]
+    fn a_closed_progress_gate_forwards_nothing() {
+        use std::sync::atomic::AtomicUsize;
+        let calls = Arc::new(AtomicUsize::new(0));
+        let counter = calls.clone();
+        let (gate, gated) = ProgressGate::new(Arc::new(move |_| {
+            counter.fetch_add(1, Ordering::SeqCst);
+        }));
+        let p = Progress { nodes: 1, open: 0, incumbent: None, bound: None, seconds: 0.0 };
+        gated(&p);
+        assert_eq!(calls.load(Ordering::SeqCst), 1);
+        gate.close();
+        gated(&p);
+        gated(&p);
+        assert_eq!(calls.load(Ordering::SeqCst), 1);
     }
 
     #[test]

@@ -254,6 +254,8 @@ pub fn run(a: Args) -> CliResult {
                     ..PlanOptions::default()
                 };
                 let run = |opts: &PlanOptions| -> Result<(Plan, f64, u32), Box<dyn std::error::Error>> {
+                    // a race returns before its loser stops: no run may share the cores with it
+                    mico::backends::race::join_stragglers();
                     if a.exact {
                         let e = plan_exact(scene, opts, &ExactOptions::default())?;
                         let decided = matches!(e.verdict, Verdict::Verified | Verdict::ProvenInfeasible);

@@ -123,3 +123,27 @@ fn a_raised_interrupt_stops_every_backend_at_once() {
         assert!(r.seconds < 10.0, "{kind}: {} s", r.seconds);
     }
 }
+
+#[test]
+fn after_a_race_returns_its_losers_stop_and_never_call_the_progress_callback() {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let calls = Arc::new(AtomicUsize::new(0));
+    let counter = calls.clone();
+    let progress: mico_backends::ProgressCallback = Arc::new(move |_| {
+        counter.fetch_add(1, Ordering::SeqCst);
+    });
+    let mut left_running = 0;
+    for seed in 0..20u64 {
+        let inst = random_instance(seed, 4 + (seed as usize % 6), 2, 0.0);
+        let opts = SolveOptions { progress: Some(progress.clone()), ..SolveOptions::default() };
+        let r = solve_model(&inst.model, BackendKind::Race, &LowerOptions::default(), &opts).unwrap();
+        let at_return = calls.load(Ordering::SeqCst);
+        if r.notes.iter().any(|n| n.contains("still stopping at return")) {
+            left_running += 1;
+        }
+        mico_backends::race::join_stragglers();
+        assert_eq!(mico_backends::race::stragglers_running(), 0, "seed {seed}");
+        assert_eq!(calls.load(Ordering::SeqCst), at_return, "seed {seed}: a loser called back after the return");
+    }
+    eprintln!("losers still stopping at return: {left_running} of 20");
+}
