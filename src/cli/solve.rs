@@ -236,7 +236,9 @@ pub fn run(a: Args) -> CliResult {
     let mut formulation = a.model.formulation_with(a.symmetry);
     formulation.disjunctions = a.disjunctions;
     let opts = PlanOptions { backend, solve, formulation, ..PlanOptions::default() };
+    let preparing = std::time::Instant::now();
     let prepared = prepare(&scene, &opts.formulation.for_backend(opts.backend), &LowerOptions::default())?;
+    let prepare_seconds = preparing.elapsed().as_secs_f64();
     if a.print_bounds {
         // `prepare` keeps only the form; lower again for the big-M records (cheap).
         match lower(&prepared.contact.model, &LowerOptions::default()) {
@@ -303,6 +305,8 @@ pub fn run(a: Args) -> CliResult {
     println!("gap        {}", fmt(s.gap));
     println!("nodes      {}", s.nodes.unwrap_or(0));
     println!("seconds    {:.3}", s.solve_seconds);
+    // the time limit and `seconds` cover the solve; say what came before it
+    println!("prepare    {prepare_seconds:.3} s before the solve (reach bounds, formulation, lowering)");
     println!("verdict    {}", s.verdict.as_deref().unwrap_or("-"));
     if let Some((_, rounds, seconds)) = exact {
         println!(

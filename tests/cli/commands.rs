@@ -242,6 +242,10 @@ fn solve_races_both_backends_by_default_and_names_the_winner() {
     let field =
         |name: &str| out.lines().find_map(|l| l.strip_prefix(name).map(|v| v.trim().to_string())).unwrap_or_default();
     assert_eq!(field("status"), "optimal", "{out}");
+    // the time before the solve, which `seconds` does not cover, has its own line
+    let prepare = field("prepare");
+    let before: f64 = prepare.split_whitespace().next().and_then(|v| v.parse().ok()).unwrap_or(-1.0);
+    assert!(before >= 0.0 && prepare.ends_with("(reach bounds, formulation, lowering)"), "{out}");
     let backend = field("backend");
     if compiled.len() < 2 {
         // one backend: it is the default, and there is no race
