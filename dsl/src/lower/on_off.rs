@@ -18,6 +18,7 @@
 use super::propagate::{LocalPropagation, PropagationOptions};
 use super::LowerError;
 use crate::standard_form::{Column, SquareTerm, StandardForm};
+use std::collections::BTreeMap;
 
 /// Relative tolerance on the inner value's interval with `z = 0` (propagation widens every
 /// derived bound by a margin of about 1e-9 of its terms).
@@ -26,17 +27,22 @@ const VANISHING_TOL: f64 = 1e-7;
 /// Checks every on/off square of `form`'s objective (see the module documentation).
 pub fn check(form: &StandardForm, opts: &PropagationOptions) -> Result<(), LowerError> {
     let terms = &form.objective.squares.terms;
-    let mut switches: Vec<usize> = terms.iter().filter_map(|t| t.on).collect();
-    switches.sort_unstable();
-    switches.dedup();
+    // The squares of each switch, switches in column order (so the first error is as before).
+    let mut by_switch: BTreeMap<usize, Vec<usize>> = BTreeMap::new();
+    for (k, t) in terms.iter().enumerate() {
+        if let Some(z) = t.on {
+            by_switch.entry(z).or_default().push(k);
+        }
+    }
     // Fixing one switch reaches only the rows near it: local propagation keeps the check
     // linear in the model's size (sweeping every row per switch was quadratic in T).
     let mut local = LocalPropagation::new(&form.columns, &form.rows, opts);
-    for z in switches {
+    for (&z, squares) in &by_switch {
         let Ok((cols, _)) = local.fix(z, 0.0, 0.0) else {
             continue; // z = 0 is infeasible: nothing to check
         };
-        for (k, t) in terms.iter().enumerate().filter(|(_, t)| t.on == Some(z)) {
+        for &k in squares {
+            let t = &terms[k];
             let (lo, hi) = interval(t, cols);
             let scale = 1.0 + magnitude(t, &form.columns);
             if !(lo >= -VANISHING_TOL * scale && hi <= VANISHING_TOL * scale) {
