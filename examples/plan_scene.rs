@@ -9,6 +9,13 @@ use std::error::Error;
 use std::time::Duration;
 
 fn main() -> Result<(), Box<dyn Error>> {
+    let result = run();
+    // a race returns before its loser stops: let it stop before the process exits
+    mico::backends::race::join_stragglers();
+    result
+}
+
+fn run() -> Result<(), Box<dyn Error>> {
     let args: Vec<String> = std::env::args().collect();
     let path = args.get(1).ok_or("usage: plan_scene SCENE.toml [highs|bnb] [time-limit-s] [exact]")?;
     let backend: BackendKind = args.get(2).map(String::as_str).unwrap_or("bnb").parse()?;

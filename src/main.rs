@@ -7,11 +7,7 @@ use std::process::ExitCode;
 
 fn main() -> ExitCode {
     let args = cli::Cli::parse();
-    let result = cli::run(args);
-    // A race returns before its loser stops (its output is printed by now): let the loser
-    // reach its stop check, so that the process never exits under a solver still running.
-    mico::backends::race::join_stragglers();
-    match result {
+    let code = match cli::run(args) {
         Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e}");
@@ -22,5 +18,9 @@ fn main() -> ExitCode {
             }
             ExitCode::from(2)
         }
-    }
+    };
+    // A race returns before its loser stops (its output is printed by now): let the loser
+    // reach its stop check, so that the process never exits under a solver still running.
+    mico::backends::race::join_stragglers();
+    code
 }

@@ -26,12 +26,14 @@
 //! of its node solves, HiGHS at its interrupt callbacks (between the simplex iterations of an LP
 //! or QP, and at the MIP solver's limit checks, which its presolve and its node LPs do not
 //! reach). **The race returns as soon as the winner decides**, without waiting for the losers:
-//! HiGHS in its presolve took up to 180 ms to reach a check (the 2-finger lift, the in-place
-//! rotation), and the caller has its answer by then. The losers keep their thread until they
-//! stop, and each is left in a registry: [`join_stragglers`] waits for them (the bench calls it
-//! between runs, outside the timed part, so that a run never shares the cores with the last
-//! run's loser). Until a loser stops it may still publish to the exchange; it no longer calls
-//! the caller's progress callback, which the race closes before it returns.
+//! HiGHS in its presolve took up to 101 ms to reach a check on the 2-finger lift and 175 ms on
+//! the in-place rotation, and the caller has its answer by then. The losers keep their thread
+//! until they stop, and each is left in a registry: [`join_stragglers`] waits for them. The
+//! bench calls it before each run, outside the timed part, so that no run shares the cores
+//! with the last run's loser; exact mode calls it before each round's solve, and the `mico`
+//! program before it exits. Until a loser stops it may still publish to the exchange and, with
+//! `verbose`, print HiGHS's log. It no longer calls the caller's progress callback: the race
+//! closes that gate before it returns (and when its own thread panics).
 //!
 //! When no backend decides (every one at a limit, or failed), the report with an incumbent and
 //! the smaller gap is returned (an incumbent beats none, a bound breaks the tie), and the notes
@@ -94,6 +96,22 @@ impl ProgressGate {
 
     fn close(&self) {
         *self.open.write().unwrap_or_else(PoisonError::into_inner) = false;
+    }
+}
+
+/// Raises the stop signal and closes the progress gate when the race's own thread leaves
+/// `solve`, by a return or by a panic: entrants still running then stop at their next check.
+struct StopOnExit<'a> {
+    stop: &'a AtomicBool,
+    gate: Option<&'a ProgressGate>,
+}
+
+impl Drop for StopOnExit<'_> {
+    fn drop(&mut self) {
+        self.stop.store(true, Ordering::Relaxed);
+        if let Some(g) = self.gate {
+            g.close();
+        }
     }
 }
 
@@ -190,6 +208,7 @@ impl Backend for RaceBackend {
             }
             None => (None, None),
         };
+        let _exit = StopOnExit { stop: &stop, gate: gate.as_ref() };
         let entrant_opts =
             SolveOptions { interrupt: Some(stop.clone()), exchange: Some(exchange), progress, ..opts.clone() };
         // Owned by the entrants' threads, which may outlive this call (losers still stopping).

@@ -109,6 +109,8 @@ pub fn plan_exact(scene: &Scene, opts: &PlanOptions, exact: &ExactOptions) -> Re
             Err(e) => return Err(e.into()),
         };
         let form = lowered.form;
+        // the last round's race may have left its loser stopping: not on this round's cores
+        mico_backends::race::join_stragglers();
         let mut report = opts.backend.instance()?.solve(&form, &solve)?;
         report.attach_check(&contact.model, &form)?;
         nodes += report.nodes;
@@ -257,6 +259,7 @@ fn polish(
         if form.columns.iter().all(|c| !c.integer || c.lb == c.ub) {
             form.columns.iter_mut().for_each(|c| c.integer = false);
         }
+        mico_backends::race::join_stragglers();
         let mut report = polisher.instance()?.solve(&form, &solve)?;
         let Some(x) = report.values.clone() else { return Ok(None) };
         report.attach_check(&fixed.model, &form)?;

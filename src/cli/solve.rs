@@ -305,8 +305,11 @@ pub fn run(a: Args) -> CliResult {
     println!("gap        {}", fmt(s.gap));
     println!("nodes      {}", s.nodes.unwrap_or(0));
     println!("seconds    {:.3}", s.solve_seconds);
-    // the time limit and `seconds` cover the solve; say what came before it
-    println!("prepare    {prepare_seconds:.3} s before the solve (reach bounds, formulation, lowering)");
+    // the time limit and `seconds` cover the solve; say what came before it (exact mode
+    // prepares every round itself, inside its own total)
+    if !a.exact {
+        println!("prepare    {prepare_seconds:.3} s before the solve (reach bounds, formulation, lowering)");
+    }
     println!("verdict    {}", s.verdict.as_deref().unwrap_or("-"));
     if let Some((_, rounds, seconds)) = exact {
         println!(

@@ -9,13 +9,14 @@
 //! The perspective `w·(cᵀx + b)²/z` equals the square at `z = 1` and is 0 at `z = 0` only when
 //! the inner value is 0 there; a relaxation built on it cuts off any point with `z = 0` and a
 //! nonzero inner value. So the claim must hold on every feasible point, and it is proved here,
-//! soundly: fix `z` at 0, propagate that change through the rows it reaches
-//! ([`super::propagate::LocalPropagation`], the same row rule as the sweeps), and require
+//! soundly: from the sweeps' fixed point over every row, fix `z` at 0 and propagate that change
+//! through the rows it reaches ([`super::propagate::LocalPropagation`], the same row rule as
+//! the sweeps), and require
 //! the interval of `cᵀx + b` over the propagated bounds to be `[0, 0]` up to propagation's
 //! rounding margin. (Propagation proving `z = 0` infeasible proves the claim too.) A claim that
 //! holds but that propagation cannot see (it needs an LP) is rejected, with the interval found.
 
-use super::propagate::{LocalPropagation, PropagationOptions};
+use super::propagate::{propagate, LocalPropagation, PropagationOptions};
 use super::LowerError;
 use crate::standard_form::{Column, SquareTerm, StandardForm};
 use std::collections::BTreeMap;
@@ -34,9 +35,16 @@ pub fn check(form: &StandardForm, opts: &PropagationOptions) -> Result<(), Lower
             by_switch.entry(z).or_default().push(k);
         }
     }
-    // Fixing one switch reaches only the rows near it: local propagation keeps the check
-    // linear in the model's size (sweeping every row per switch was quadratic in T).
-    let mut local = LocalPropagation::new(&form.columns, &form.rows, opts);
+    // The base: the sweeps' fixed point over every row, whatever the lowering's own pass did
+    // (it may be off, it stops at its pass limit, and rows are added after it). From there,
+    // fixing one switch reaches only the rows near it: local propagation keeps the check
+    // linear in the model's size, where a sweep per switch was quadratic in T.
+    let opts = PropagationOptions { enabled: true, ..opts.clone() };
+    let mut base = form.columns.clone();
+    if propagate(&mut base, &form.rows, &opts).is_err() {
+        return Ok(()); // no feasible point at all: every claim holds
+    }
+    let mut local = LocalPropagation::new(&base, &form.rows, &opts);
     for (&z, squares) in &by_switch {
         let Ok((cols, _)) = local.fix(z, 0.0, 0.0) else {
             continue; // z = 0 is infeasible: nothing to check

@@ -253,11 +253,17 @@ pub struct LocalPropagation<'a> {
     /// Visits per row in this call, and the rows visited.
     visits: Vec<usize>,
     visited: Vec<usize>,
+    /// Rows waiting for a visit, and their marks (a call that ends in a crossing leaves some).
+    queue: std::collections::VecDeque<usize>,
     queued: Vec<bool>,
 }
 
 impl<'a> LocalPropagation<'a> {
-    /// Prepares propagation over `rows` from the bounds of `cols`.
+    /// Prepares propagation over `rows` from the bounds of `cols`. A column whose bounds cross
+    /// (by rounding noise) starts collapsed onto their midpoint, as the row rule would leave it.
+    ///
+    /// Only the changes made by [`LocalPropagation::fix`] are propagated: for the result to be
+    /// as tight as a sweep's, `cols` should already be a fixed point of the sweeps over `rows`.
     pub fn new(cols: &[Column], rows: &'a [Row], opts: &PropagationOptions) -> Self {
         let mut col_rows: Vec<Vec<usize>> = vec![Vec::new(); cols.len()];
         for (ri, row) in rows.iter().enumerate() {
@@ -265,17 +271,24 @@ impl<'a> LocalPropagation<'a> {
                 col_rows[k].push(ri);
             }
         }
+        let mut cols = cols.to_vec();
+        for c in cols.iter_mut().filter(|c| c.lb > c.ub) {
+            let mid = 0.5 * (c.lb + c.ub);
+            (c.lb, c.ub) = (mid, mid);
+        }
+        let n = cols.len();
         LocalPropagation {
             rows,
             opts: opts.clone(),
             base: cols.iter().map(|c| (c.lb, c.ub)).collect(),
-            cols: cols.to_vec(),
+            cols,
             col_rows,
-            why: Why { lb: vec![None; cols.len()], ub: vec![None; cols.len()] },
+            why: Why { lb: vec![None; n], ub: vec![None; n] },
             touched: Vec::new(),
-            is_touched: vec![false; cols.len()],
+            is_touched: vec![false; n],
             visits: vec![0; rows.len()],
             visited: Vec::new(),
+            queue: std::collections::VecDeque::new(),
             queued: vec![false; rows.len()],
         }
     }
@@ -291,9 +304,11 @@ impl<'a> LocalPropagation<'a> {
         self.touched.clear();
         for &r in &self.visited {
             self.visits[r] = 0;
-            self.queued[r] = false;
         }
         self.visited.clear();
+        for r in self.queue.drain(..) {
+            self.queued[r] = false;
+        }
     }
 
     fn touch(&mut self, k: usize) {
@@ -312,13 +327,14 @@ impl<'a> LocalPropagation<'a> {
         self.cols[k].lb = lb;
         self.cols[k].ub = ub;
         let mut stats = PropagationStats::default();
-        let mut queue: std::collections::VecDeque<usize> = std::collections::VecDeque::new();
-        for &r in &self.col_rows[k] {
-            self.queued[r] = true;
-            queue.push_back(r);
+        if self.opts.max_passes > 0 {
+            for &r in &self.col_rows[k] {
+                self.queued[r] = true;
+                self.queue.push_back(r);
+            }
         }
         let mut moved = Vec::new();
-        while let Some(r) = queue.pop_front() {
+        while let Some(r) = self.queue.pop_front() {
             self.queued[r] = false;
             if self.visits[r] == 0 {
                 self.visited.push(r);
@@ -335,7 +351,7 @@ impl<'a> LocalPropagation<'a> {
                 for &s in &self.col_rows[j] {
                     if !self.queued[s] && self.visits[s] < self.opts.max_passes {
                         self.queued[s] = true;
-                        queue.push_back(s);
+                        self.queue.push_back(s);
                     }
                 }
             }

@@ -210,9 +210,10 @@ fn check_local(s: &System, col: usize, point: usize) -> Result<(), TestCaseError
     let j = col % cols.len();
     let p = &points[point % points.len()];
     let mut local = LocalPropagation::new(cols, rows, &opts.propagation);
-    // A first change elsewhere, so that the checked one also tests the reset.
+    // A first change elsewhere, so that the checked one also tests the reset: off every point
+    // (it may cross, and leave rows waiting).
     let other = (j + 1) % cols.len();
-    let _ = local.fix(other, p[other], p[other]);
+    let _ = local.fix(other, p[other] + 7.0, p[other] + 7.0);
     let (got, stats) = local
         .fix(j, p[j], p[j])
         .map_err(|c| TestCaseError::fail(format!("x{j} = {} called infeasible: {c:?}", p[j])))?;
@@ -223,7 +224,8 @@ fn check_local(s: &System, col: usize, point: usize) -> Result<(), TestCaseError
             prop_assert!(c.lb <= q[k] && q[k] <= c.ub, "{}: value {} cut off by [{}, {}]", c.name, q[k], c.lb, c.ub);
         }
     }
-    if stats.passes < opts.propagation.max_passes {
+    // a fixed point when neither the lowering's pass nor this call stopped at its limit
+    if stats.passes < opts.propagation.max_passes && l.propagation.passes < opts.propagation.max_passes {
         let mut again = got.clone();
         let sweep = propagate(&mut again, rows, &opts.propagation).unwrap();
         prop_assert_eq!(sweep.tightenings, 0, "not a fixed point: {:?}", stats);
@@ -268,6 +270,29 @@ fn local_propagation_follows_a_chain_and_reports_a_crossing() {
     // After a crossing, the next change starts from the base bounds again.
     let (cols, _) = local.fix(3, 1.0, 1.0).unwrap();
     assert!(cols.iter().all(|c| (c.ub - 1.0).abs() < 1e-9), "{cols:?}");
+}
+
+#[test]
+fn a_crossing_leaves_no_row_waiting_for_the_next_change() {
+    // cap: a − d ≤ 4, link: a = b, cb: c = b. Fixing a at 20 crosses at `cap` while `link`
+    // still waits; the next change must visit `link` again (c = 1 gives a = b = 1).
+    let mut m = Model::new("stale");
+    let a = m.add_var(VarSpec::continuous(0.0, 10.0).named("a")).unwrap();
+    let b = m.add_var(VarSpec::continuous(0.0, 10.0).named("b")).unwrap();
+    let c = m.add_var(VarSpec::continuous(0.0, 10.0).named("c")).unwrap();
+    let d = m.add_var(VarSpec::continuous(0.0, 10.0).named("d")).unwrap();
+    m.add(LinearConstraint::leq(a - d, 4.0).named("cap")).unwrap();
+    m.add(LinearConstraint::equals(a - b, 0.0).named("link")).unwrap();
+    m.add(LinearConstraint::equals(c - b, 0.0).named("cb")).unwrap();
+    let l = lower(&m, &LowerOptions::plain()).unwrap();
+    let opts = PropagationOptions::default();
+    let mut local = LocalPropagation::new(&l.form.columns, &l.form.rows, &opts);
+    assert!(local.fix(a.index(), 20.0, 20.0).is_err());
+    let got = local.fix(c.index(), 1.0, 1.0).unwrap().0.to_vec();
+    let mut fresh = LocalPropagation::new(&l.form.columns, &l.form.rows, &opts);
+    let want = fresh.fix(c.index(), 1.0, 1.0).unwrap().0.to_vec();
+    assert_eq!(got, want);
+    assert!((got[a.index()].ub - 1.0).abs() < 1e-9, "{:?}", got[a.index()]);
 }
 
 #[test]

@@ -93,3 +93,50 @@ fn a_continuous_switch_is_rejected_by_the_model() {
         other => panic!("expected NotBinary, got {other:?}"),
     }
 }
+
+#[test]
+fn a_claim_is_checked_from_the_fixed_point_of_every_row_even_without_propagation() {
+    // x ≤ 10z, x − c + z ≥ 0, c ≥ d = 0 with c ∈ [−10, 0]: c = 0 only once the third row is
+    // seen, and then z = 0 gives x = 0. Under `plain()` the columns keep the model's bounds, so
+    // the check must reach that fixed point itself, not only the rows the switch touches.
+    let mut m = Model::new("fixed_point");
+    let z = m.add_var(VarSpec::binary().named("z")).unwrap();
+    let x = m.add_var(VarSpec::continuous(-10.0, 10.0).named("x")).unwrap();
+    let c = m.add_var(VarSpec::continuous(-10.0, 0.0).named("c")).unwrap();
+    let d = m.add_var(VarSpec::continuous(0.0, 0.0).named("d")).unwrap();
+    m.add(LinearConstraint::leq(x - 10.0 * z, 0.0)).unwrap();
+    m.add(LinearConstraint::geq(x - c + z, 0.0)).unwrap();
+    m.add(LinearConstraint::geq(c - d, 0.0)).unwrap();
+    let mut cost = QuadExpr::new();
+    cost.add_square_on(1.0, x.into(), z);
+    m.minimize(cost).unwrap();
+    for opts in [LowerOptions::default(), LowerOptions::plain()] {
+        let form = lower(&m, &opts).unwrap().form;
+        assert_eq!(form.objective.squares.terms[0].on, Some(z.index()));
+    }
+}
+
+#[test]
+fn a_switch_whose_zero_is_infeasible_does_not_weaken_the_next_check() {
+    // z1 = 0 is infeasible (cap), and its propagation stops with rows still waiting; z2 = 0
+    // forces y = 0 and then u = 0 through `link`, which must still be visited.
+    let mut m = Model::new("order");
+    let z1 = m.add_var(VarSpec::binary().named("z1")).unwrap();
+    let z2 = m.add_var(VarSpec::binary().named("z2")).unwrap();
+    let d = m.add_var(VarSpec::continuous(0.0, 0.0).named("d")).unwrap();
+    let y = m.add_var(VarSpec::continuous(0.0, 10.0).named("y")).unwrap();
+    let u = m.add_var(VarSpec::continuous(0.0, 10.0).named("u")).unwrap();
+    let w = m.add_var(VarSpec::continuous(0.0, 10.0).named("w")).unwrap();
+    m.add(LinearConstraint::geq(z1 + d, 1.0).named("cap")).unwrap();
+    m.add(LinearConstraint::leq(u - y + 1.0 * z1, 1.0).named("link")).unwrap();
+    m.add(LinearConstraint::leq(y - 10.0 * z2, 0.0).named("rz2")).unwrap();
+    let mut cost = QuadExpr::new();
+    cost.add_square_on(1.0, w.into(), z1);
+    cost.add_square_on(1.0, u.into(), z2);
+    m.minimize(cost).unwrap();
+    for opts in [LowerOptions::default(), LowerOptions::plain()] {
+        let form = lower(&m, &opts).unwrap().form;
+        let on: Vec<_> = form.objective.squares.terms.iter().map(|t| t.on).collect();
+        assert_eq!(on, vec![Some(z1.index()), Some(z2.index())]);
+    }
+}
