@@ -242,13 +242,11 @@ impl Backend for RaceBackend {
             }
         }
         drop(tx);
-        let mut stopped_at: Option<f64> = None;
         while finishes.len() < entrants.len() && winner.is_none() {
             match rx.recv_timeout(POLL) {
                 Ok(f) => {
                     if f.result.as_ref().is_ok_and(decides) {
                         stop.store(true, Ordering::Relaxed);
-                        stopped_at = Some(started.elapsed().as_secs_f64());
                         winner = Some(finishes.len());
                     }
                     finishes.push(f);
@@ -269,6 +267,8 @@ impl Backend for RaceBackend {
         if let Some(g) = &gate {
             g.close();
         }
+        // losers left running were told to stop when the winner decided
+        let stopped_at = winner.map_or(0.0, |w| finishes[w].seconds);
         let mut left: Vec<String> = Vec::new();
         {
             let mut list = STRAGGLERS.lock().unwrap_or_else(PoisonError::into_inner);
@@ -278,10 +278,7 @@ impl Backend for RaceBackend {
                     // it has sent its result: only the thread's exit is left
                     let _ = h.join();
                 } else {
-                    left.push(format!(
-                        "{kind} told to stop after {:.3} s, still stopping at return",
-                        stopped_at.unwrap_or_default()
-                    ));
+                    left.push(format!("{kind} told to stop after {stopped_at:.3} s, still stopping at return"));
                     list.push(h);
                 }
             }

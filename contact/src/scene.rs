@@ -1117,7 +1117,10 @@ pub const MAX_MAGNITUDE: f64 = 1e6;
 /// what the solvers resolve.
 pub const MIN_DT: f64 = 1e-4;
 
-const COORDINATES: &str = "finite coordinates of magnitude at most 1e6";
+/// What a coordinate pair must be, for error messages.
+fn coordinates() -> String {
+    format!("finite coordinates of magnitude at most {MAX_MAGNITUDE:e}")
+}
 
 /// Finite and of magnitude at most [`MAX_MAGNITUDE`].
 fn in_range(x: f64) -> bool {
@@ -1128,7 +1131,11 @@ fn check_finite(field: &str, x: f64) -> Result<(), SceneError> {
     if in_range(x) {
         Ok(())
     } else {
-        Err(SceneError::invalid(field, x.to_string(), "a finite number of magnitude at most 1e6"))
+        Err(SceneError::invalid(
+            field,
+            x.to_string(),
+            format!("a finite number of magnitude at most {MAX_MAGNITUDE:e}"),
+        ))
     }
 }
 
@@ -1161,7 +1168,7 @@ fn build_object(spec: &ObjectSpec) -> Result<Object, SceneError> {
     }
     for (i, v) in spec.vertices.iter().enumerate() {
         if !(in_range(v[0]) && in_range(v[1])) {
-            return Err(SceneError::invalid(format!("object.vertices[{i}]"), fmt_pt(*v), COORDINATES));
+            return Err(SceneError::invalid(format!("object.vertices[{i}]"), fmt_pt(*v), coordinates()));
         }
     }
     let vertices: Vec<Vec2> = spec.vertices.iter().map(|&v| Vec2::from_array(v)).collect();
@@ -1289,7 +1296,7 @@ fn build_environment(spec: &EnvironmentSpec) -> Result<Environment, SceneError> 
         let field = format!("environment.facets[{i}]");
         for (name, p) in [("from", f.from), ("to", f.to)] {
             if !(in_range(p[0]) && in_range(p[1])) {
-                return Err(SceneError::invalid(format!("{field}.{name}"), fmt_pt(p), COORDINATES));
+                return Err(SceneError::invalid(format!("{field}.{name}"), fmt_pt(p), coordinates()));
             }
         }
         let from = Vec2::from_array(f.from);
@@ -1335,7 +1342,7 @@ fn build_plane(spec: &PlaneSpec) -> Result<Plane, SceneError> {
 fn build_trajectory(spec: &TrajectorySpec) -> Result<Trajectory, SceneError> {
     check_positive("trajectory.dt", spec.dt)?;
     if spec.dt < MIN_DT {
-        return Err(SceneError::invalid("trajectory.dt", spec.dt.to_string(), "at least 1e-4 s"));
+        return Err(SceneError::invalid("trajectory.dt", spec.dt.to_string(), format!("at least {MIN_DT:e} s")));
     }
     if spec.poses.len() < 3 {
         return Err(SceneError::invalid(
@@ -1349,7 +1356,7 @@ fn build_trajectory(spec: &TrajectorySpec) -> Result<Trajectory, SceneError> {
             return Err(SceneError::invalid(
                 format!("trajectory.poses[{t}]"),
                 format!("[{}, {}, {}]", p[0], p[1], p[2]),
-                "finite [x, y, θ], each of magnitude at most 1e6",
+                format!("finite [x, y, θ], each of magnitude at most {MAX_MAGNITUDE:e}"),
             ));
         }
     }
@@ -1374,18 +1381,6 @@ pub const MAX_MCCORMICK_PIECES: usize = 64;
 /// the polygon is within 0.12% of the disc.
 pub const MAX_TABLE_POLYGON_SIDES: usize = 64;
 
-/// Checks a number of McCormick pieces (`field` names where it came from).
-fn check_mccormick_pieces(field: &str, pieces: usize) -> Result<(), SceneError> {
-    if !(1..=MAX_MCCORMICK_PIECES).contains(&pieces) {
-        return Err(SceneError::invalid(
-            field,
-            pieces.to_string(),
-            format!("between 1 and {MAX_MCCORMICK_PIECES} pieces"),
-        ));
-    }
-    Ok(())
-}
-
 fn build_fingers(spec: &FingersSpec) -> Result<Fingers, SceneError> {
     if !(1..=MAX_FINGERS).contains(&spec.count) {
         return Err(SceneError::invalid(
@@ -1397,7 +1392,7 @@ fn build_fingers(spec: &FingersSpec) -> Result<Fingers, SceneError> {
     let (lo, hi) = (spec.workspace.min, spec.workspace.max);
     for (name, p) in [("min", lo), ("max", hi)] {
         if !(in_range(p[0]) && in_range(p[1])) {
-            return Err(SceneError::invalid(format!("fingers.workspace.{name}"), fmt_pt(p), COORDINATES));
+            return Err(SceneError::invalid(format!("fingers.workspace.{name}"), fmt_pt(p), coordinates()));
         }
     }
     if !(lo[0] < hi[0] && lo[1] < hi[1]) {
@@ -1416,7 +1411,13 @@ fn build_fingers(spec: &FingersSpec) -> Result<Fingers, SceneError> {
 }
 
 fn build_model(spec: &ModelSpec) -> Result<ModelParams, SceneError> {
-    check_mccormick_pieces("model.mccormick_pieces", spec.mccormick_pieces)?;
+    if !(1..=MAX_MCCORMICK_PIECES).contains(&spec.mccormick_pieces) {
+        return Err(SceneError::invalid(
+            "model.mccormick_pieces",
+            spec.mccormick_pieces.to_string(),
+            format!("between 1 and {MAX_MCCORMICK_PIECES} pieces"),
+        ));
+    }
     if !(3..=MAX_TABLE_POLYGON_SIDES).contains(&spec.table_polygon_sides) {
         return Err(SceneError::invalid(
             "model.table_polygon_sides",
@@ -1443,7 +1444,11 @@ fn build_cost(spec: &CostSpec) -> Result<CostWeights, SceneError> {
 fn half_plane(field: &str, h: &HalfPlaneSpec) -> Result<HalfPlane, SceneError> {
     let value = format!("{{ a = {}, b = {} }}", fmt_pt(h.a), h.b);
     if !(in_range(h.a[0]) && in_range(h.a[1]) && in_range(h.b)) {
-        return Err(SceneError::invalid(field, value, "finite a and b, each of magnitude at most 1e6"));
+        return Err(SceneError::invalid(
+            field,
+            value,
+            format!("finite a and b, each of magnitude at most {MAX_MAGNITUDE:e}"),
+        ));
     }
     HalfPlane::new(Vec2::from_array(h.a), h.b)
         .normalized()

@@ -102,9 +102,13 @@ fn median(mut v: Vec<f64>) -> f64 {
     }
 }
 
-/// The first item a list flag repeats, if any (a repeat would run the same combination twice).
-fn repeated<T: PartialEq>(items: &[T]) -> Option<&T> {
-    items.iter().enumerate().find(|(i, x)| items[..*i].contains(x)).map(|(_, x)| x)
+/// An error naming `flag` and the first item its list repeats (a repeat would run the same
+/// combination twice); `show` prints an item.
+fn no_repeats<T: PartialEq>(flag: &str, items: &[T], show: impl Fn(&T) -> String) -> Result<(), String> {
+    match items.iter().enumerate().find(|(i, x)| items[..*i].contains(x)) {
+        Some((_, x)) => Err(format!("{flag}: `{}` is listed twice", show(x))),
+        None => Ok(()),
+    }
 }
 
 pub fn run(a: Args) -> CliResult {
@@ -116,21 +120,11 @@ pub fn run(a: Args) -> CliResult {
     if let Some(csv) = &a.csv {
         check_output_path("--csv", csv)?;
     }
-    if let Some(x) = a.backends.as_deref().and_then(repeated) {
-        return Err(format!("--backends: `{x}` is listed twice").into());
-    }
-    if let Some(x) = a.only.as_deref().and_then(repeated) {
-        return Err(format!("--only: `{x}` is listed twice").into());
-    }
-    if let Some(x) = repeated(&a.formulations) {
-        return Err(format!("--formulations: `{x}` is listed twice").into());
-    }
-    if let Some(x) = repeated(&a.symmetry) {
-        return Err(format!("--symmetry: `{}` is listed twice", x.name()).into());
-    }
-    if let Some(x) = repeated(&a.disjunctions) {
-        return Err(format!("--disjunctions: `{x}` is listed twice").into());
-    }
+    no_repeats("--backends", a.backends.as_deref().unwrap_or_default(), String::clone)?;
+    no_repeats("--only", a.only.as_deref().unwrap_or_default(), String::clone)?;
+    no_repeats("--formulations", &a.formulations, String::clone)?;
+    no_repeats("--symmetry", &a.symmetry, |x| x.name().to_string())?;
+    no_repeats("--disjunctions", &a.disjunctions, ToString::to_string)?;
     let backends: Vec<BackendKind> = match &a.backends {
         Some(list) => list.iter().map(|s| s.parse()).collect::<Result<_, _>>()?,
         None => {

@@ -975,9 +975,8 @@ impl Parser {
             "LO" | "LI" | "MI" => (true, false),
             _ => (true, true),
         };
-        for (sets, side) in [(sets_lower, "lower"), (sets_upper, "upper")] {
-            let c = &self.cols[j];
-            let previous = if side == "lower" { &c.lower_set } else { &c.upper_set };
+        let c = &self.cols[j];
+        for (sets, side, previous) in [(sets_lower, "lower", &c.lower_set), (sets_upper, "upper", &c.upper_set)] {
             if let (true, Some((first, how))) = (sets, previous) {
                 return self.syntax(format!(
                     "column `{col}` gets a second {side} bound: `{shown}` (the first, `{how}`, is at line {first}; expected at most one BOUNDS line per side of a column)"

@@ -35,6 +35,9 @@ pub fn check(form: &StandardForm, opts: &PropagationOptions) -> Result<(), Lower
             by_switch.entry(z).or_default().push(k);
         }
     }
+    if by_switch.is_empty() {
+        return Ok(()); // no claim to check: no propagation either
+    }
     // The base: the sweeps' fixed point over every row, whatever the lowering's own pass did
     // (it may be off, it stops at its pass limit, and rows are added after it). From there,
     // fixing one switch reaches only the rows near it: local propagation keeps the check
@@ -44,7 +47,7 @@ pub fn check(form: &StandardForm, opts: &PropagationOptions) -> Result<(), Lower
     if propagate(&mut base, &form.rows, &opts).is_err() {
         return Ok(()); // no feasible point at all: every claim holds
     }
-    let mut local = LocalPropagation::new(&base, &form.rows, &opts);
+    let mut local = LocalPropagation::new(base, &form.rows, &opts);
     for (&z, squares) in &by_switch {
         let Ok((cols, _)) = local.fix(z, 0.0, 0.0) else {
             continue; // z = 0 is infeasible: nothing to check

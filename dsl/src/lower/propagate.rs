@@ -264,14 +264,13 @@ impl<'a> LocalPropagation<'a> {
     ///
     /// Only the changes made by [`LocalPropagation::fix`] are propagated: for the result to be
     /// as tight as a sweep's, `cols` should already be a fixed point of the sweeps over `rows`.
-    pub fn new(cols: &[Column], rows: &'a [Row], opts: &PropagationOptions) -> Self {
+    pub fn new(mut cols: Vec<Column>, rows: &'a [Row], opts: &PropagationOptions) -> Self {
         let mut col_rows: Vec<Vec<usize>> = vec![Vec::new(); cols.len()];
         for (ri, row) in rows.iter().enumerate() {
             for &(k, _) in &row.coeffs {
                 col_rows[k].push(ri);
             }
         }
-        let mut cols = cols.to_vec();
         for c in cols.iter_mut().filter(|c| c.lb > c.ub) {
             let mid = 0.5 * (c.lb + c.ub);
             (c.lb, c.ub) = (mid, mid);

@@ -209,7 +209,7 @@ fn check_local(s: &System, col: usize, point: usize) -> Result<(), TestCaseError
     let (cols, rows) = (&l.form.columns, &l.form.rows);
     let j = col % cols.len();
     let p = &points[point % points.len()];
-    let mut local = LocalPropagation::new(cols, rows, &opts.propagation);
+    let mut local = LocalPropagation::new(cols.clone(), rows, &opts.propagation);
     // A first change elsewhere, so that the checked one also tests the reset: off every point
     // (it may cross, and leave rows waiting).
     let other = (j + 1) % cols.len();
@@ -230,7 +230,7 @@ fn check_local(s: &System, col: usize, point: usize) -> Result<(), TestCaseError
         let sweep = propagate(&mut again, rows, &opts.propagation).unwrap();
         prop_assert_eq!(sweep.tightenings, 0, "not a fixed point: {:?}", stats);
     }
-    let mut fresh = LocalPropagation::new(cols, rows, &opts.propagation);
+    let mut fresh = LocalPropagation::new(cols.clone(), rows, &opts.propagation);
     let (alone, _) = fresh.fix(j, p[j], p[j]).unwrap();
     prop_assert_eq!(alone.to_vec(), got, "the second change kept bounds of the first");
     Ok(())
@@ -260,7 +260,7 @@ fn local_propagation_follows_a_chain_and_reports_a_crossing() {
     m.add(LinearConstraint::leq(xs[5], 4.0).named("cap")).unwrap();
     let opts = LowerOptions::plain();
     let l = lower(&m, &opts).unwrap();
-    let mut local = LocalPropagation::new(&l.form.columns, &l.form.rows, &PropagationOptions::default());
+    let mut local = LocalPropagation::new(l.form.columns.clone(), &l.form.rows, &PropagationOptions::default());
     let (cols, _) = local.fix(0, 2.0, 2.0).unwrap();
     for c in cols {
         assert!((c.lb - 2.0).abs() < 1e-9 && (c.ub - 2.0).abs() < 1e-9, "{}: [{}, {}]", c.name, c.lb, c.ub);
@@ -286,10 +286,10 @@ fn a_crossing_leaves_no_row_waiting_for_the_next_change() {
     m.add(LinearConstraint::equals(c - b, 0.0).named("cb")).unwrap();
     let l = lower(&m, &LowerOptions::plain()).unwrap();
     let opts = PropagationOptions::default();
-    let mut local = LocalPropagation::new(&l.form.columns, &l.form.rows, &opts);
+    let mut local = LocalPropagation::new(l.form.columns.clone(), &l.form.rows, &opts);
     assert!(local.fix(a.index(), 20.0, 20.0).is_err());
     let got = local.fix(c.index(), 1.0, 1.0).unwrap().0.to_vec();
-    let mut fresh = LocalPropagation::new(&l.form.columns, &l.form.rows, &opts);
+    let mut fresh = LocalPropagation::new(l.form.columns.clone(), &l.form.rows, &opts);
     let want = fresh.fix(c.index(), 1.0, 1.0).unwrap().0.to_vec();
     assert_eq!(got, want);
     assert!((got[a.index()].ub - 1.0).abs() < 1e-9, "{:?}", got[a.index()]);
