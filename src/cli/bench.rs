@@ -301,14 +301,15 @@ pub fn run(a: Args) -> CliResult {
     let m = &a.model;
     let on_off = |b: bool| if b { "on" } else { "off" };
     println!(
-        "model: mccormick {}, pieces {}, cost {}, priorities {}, force hull {}, force cost {}, reach {}",
+        "model: mccormick {}, pieces {}, cost {}, priorities {}, force hull {}, force cost {}, reach {}, torque hull {}",
         format!("{:?}", m.mccormick).to_lowercase(),
         m.pieces.map_or_else(|| "from the scene".to_string(), |p| p.to_string()),
         m.cost,
         on_off(m.priorities),
         on_off(m.force_hull),
         m.force_cost,
-        on_off(m.reach)
+        on_off(m.reach),
+        on_off(m.torque_hull)
     );
     print!("{}", table(&rows, a.repeat, a.time_limit));
     if let Some(p) = &a.csv {

@@ -1,7 +1,7 @@
 //! `mico solve SCENE.toml [--backend highs|bnb] [--time-limit S] [--gap G] [--json OUT.json]
 //! [--svg OUT.svg] [--animation OUT.svg] [--write-mps OUT.mps] [--write-lp OUT.lp]
-//! [--symmetry on|off|lex] [--priorities on|off] [--force-hull on|off] [--disjunctions bigm|hull]
-//! [--print-bounds]`
+//! [--symmetry on|off|lex] [--priorities on|off] [--force-hull on|off] [--torque-hull on|off]
+//! [--disjunctions bigm|hull] [--print-bounds]`
 
 use super::solver_args::{check_output_path, print_race_lines, SolverArgs};
 use super::CliResult;
@@ -56,6 +56,13 @@ pub struct ModelArgs {
     /// box and the whole facet (`off`).
     #[arg(long, default_value = "on", value_parser = parse_on_off, action = clap::ArgAction::Set)]
     pub reach: bool,
+    /// Torque hull, with the body-frame torque: each facet's share of the product `s·L` also
+    /// within its own McCormick envelope, scaled by the facet's binary (`on`), or only the
+    /// envelope of each finger's total product (`off`). A tighter relaxation of the same
+    /// torque, not an exact reformulation: its optimum can be higher and its plan closer to the
+    /// physics. Ignored with `--formulation paper`.
+    #[arg(long, default_value = "off", value_parser = parse_on_off, action = clap::ArgAction::Set)]
+    pub torque_hull: bool,
 }
 
 /// `--pieces`: 1 to [`mico::contact::scene::MAX_MCCORMICK_PIECES`].
@@ -130,6 +137,7 @@ impl ModelArgs {
             force_hull: self.force_hull,
             force_cost: self.force_cost,
             reach_bounds: self.reach,
+            torque_hull: self.torque_hull,
             disjunctions: DisjunctionLowering::default(),
             ..FormulationOptions::default()
         }

@@ -227,7 +227,9 @@ fn bench_prints_the_bounds_of_each_scene_and_formulation() {
     assert_eq!(stdout.matches("big-M (").count(), 4, "{stdout}");
     // the model's settings head the comparison
     assert!(
-        stdout.contains("cost force,acceleration,margin, priorities on, force hull on, force cost auto, reach on"),
+        stdout.contains(
+            "cost force,acceleration,margin, priorities on, force hull on, force cost auto, reach on, torque hull off"
+        ),
         "{stdout}"
     );
 }
@@ -344,4 +346,25 @@ fn a_scene_decided_by_bound_propagation_says_why() {
     // a scene the backends decide has no such line
     let o = mico(&["solve", &root().join("contact/scenes/block_lift_1f.toml").display().to_string()]);
     assert!(!String::from_utf8_lossy(&o.stdout).contains("reason "));
+}
+
+#[test]
+fn solve_takes_the_torque_hull_and_writes_its_rows() {
+    let scene = root().join("contact/scenes/block_lift_1f.toml").display().to_string();
+    for (flag, rows) in [("on", true), ("off", false)] {
+        let lp = tmp(&format!("block_lift_1f_torque_hull_{flag}.lp"));
+        let o =
+            mico(&["solve", &scene, "--time-limit", "30", "--torque-hull", flag, "--write-lp", lp.to_str().unwrap()]);
+        let stdout = String::from_utf8_lossy(&o.stdout);
+        assert!(o.status.success(), "{flag}: {stdout}{}", String::from_utf8_lossy(&o.stderr));
+        assert!(stdout.contains("infeasible"), "{flag}: {stdout}");
+        let text = std::fs::read_to_string(&lp).unwrap();
+        assert_eq!(
+            text.contains("ct8f_"),
+            rows,
+            "--torque-hull {flag}: the facet envelopes (names written with `_` for brackets)"
+        );
+    }
+    let err = fails(&["solve", &scene, "--torque-hull", "yes"]);
+    assert!(err.contains("--torque-hull") && err.contains("expected `on` or `off`"), "{err}");
 }

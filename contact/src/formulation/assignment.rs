@@ -38,7 +38,6 @@
 //!   facet) within `(1 − Σ_f T_f)·workspace` — no big-M at all.
 
 use super::variables::{FacetVars, Handles};
-use crate::reach::Reach;
 use crate::scene::Facet;
 use crate::scene::Scene;
 use mico_dsl::{Disjunction, DisjunctionLowering, Indicator, LinExpr, LinearConstraint, Model, ModelError, Var};
@@ -51,21 +50,19 @@ pub fn add(
     h: &Handles,
     lowering: DisjunctionLowering,
     force_hull: bool,
-    reach: Option<&Reach>,
 ) -> Result<(), ModelError> {
-    let margin = scene.object().finger_facet_margin();
     let f_max = scene.fingers().force_max;
     for (t, fingers) in h.fingers.iter().enumerate() {
         for (c, fv) in fingers.iter().enumerate() {
             let mut fx = LinExpr::new();
             let mut fy = LinExpr::new();
             let mut point = Disjunction::at_most_one().lowering(lowering).named(format!("ct3[{c}][{t}]"));
-            for (k, v) in fv.facets.iter().enumerate() {
+            for v in &fv.facets {
                 let facet = scene.world_facet(t, v.facet);
                 // No point and no force off the facet (CT4 by construction); on it, the point
                 // keeps the scene's margin from the facet's ends, and with the reach bounds
                 // stays on the part a finger can reach (a facet it cannot reach has T_f = 0).
-                let (lo, hi) = reach.and_then(|r| r.contact[t][k]).unwrap_or((margin, 1.0 - margin));
+                let (lo, hi) = v.s_range;
                 m.add(constraint!(v.s <= hi * v.contact, name = format!("ct3_s[{c}][{t}][{}]", v.facet)))?;
                 if lo > 0.0 {
                     m.add(constraint!(v.s >= lo * v.contact, name = format!("ct3_m[{c}][{t}][{}]", v.facet)))?;

@@ -187,6 +187,12 @@ pub struct FormulationOptions {
     /// parameters to the part a finger can reach there and, sticking, one step later
     /// ([`crate::reach`]); a facet it cannot reach has its binary fixed at 0.
     pub reach_bounds: bool,
+    /// With the body-frame torque: also write each facet's share of the product `s·L` within
+    /// its own McCormick envelope scaled by the facet's binary ([`torque`]'s torque hull). Valid
+    /// (it cuts off no point whose torque is the exact product) and tighter than the envelope of
+    /// the finger's total product alone, at fractional and at integer points: not an exact
+    /// reformulation, so its optimum can be higher. Ignored by the paper's form.
+    pub torque_hull: bool,
 }
 
 impl FormulationOptions {
@@ -217,6 +223,9 @@ impl Default for FormulationOptions {
             force_hull: true,
             force_cost: ForceCost::default(),
             reach_bounds: true,
+            // Measured (BENCHMARKS.md, "The torque hull"): `bnb` needs 1.3–2.6× fewer nodes on
+            // the 2-finger scenes; HiGHS, which wins most of the race, is 16–90% slower there.
+            torque_hull: false,
         }
     }
 }
@@ -263,11 +272,11 @@ pub fn formulate(scene: &Scene, options: &FormulationOptions) -> Result<ContactM
     let mut model = Model::new(scene.name());
     let reach = options.reach_bounds.then(|| crate::reach::reach(scene));
     let mut h = variables::create(&mut model, scene, options, reach.as_ref())?;
-    assignment::add(&mut model, scene, &h, options.disjunctions, options.force_hull, reach.as_ref())?;
+    assignment::add(&mut model, scene, &h, options.disjunctions, options.force_hull)?;
     sticking::add(&mut model, scene, &h)?;
     environment::add(&mut model, scene, &h)?;
     regions::add(&mut model, scene, &h, options.disjunctions)?;
-    torque::add(&mut model, scene, &mut h, options.torque, options.mccormick_form, pieces)?;
+    torque::add(&mut model, scene, &mut h, options.torque, options.mccormick_form, pieces, options.torque_hull)?;
     dynamics::add(&mut model, scene, &h)?;
     cost::set(&mut model, scene, &h, options.cost, options.force_cost)?;
     if options.symmetry_breaking {

@@ -12,11 +12,18 @@
 //!   `σ = Σ_f s_f ∈ [0, 1]` and `L = Σ_f |e_f|(α_f1 + α_f2) ≥ 0`; exact because `e_f × γ = |e_f|`
 //!   for both rays of a counter-clockwise polygon and at most one facet is active. `L ≤ max_f |e_f|·A_f`
 //!   with `A_f` the largest normal part the force limit allows on facet f.
+//!
+//! **Torque hull** ([`super::FormulationOptions::torque_hull`], body form only, off by default):
+//! `w` is also the sum of per-facet shares `w_f ≈ s_f·L_f`, each within the McCormick envelope of
+//! its own facet's ranges scaled by the facet's binary (`add_facet_envelopes`). A tighter
+//! relaxation of the same product where a fractional finger spreads over facets, and on an
+//! active facet whose contact range is narrower than `[0, 1]`; not an exact reformulation of the
+//! aggregate envelope, so its optimum can be higher (measured: BENCHMARKS.md, "The torque hull").
 
-use super::variables::{Handles, TorqueVars};
+use super::variables::{FingerVars, Handles, TorqueVars};
 use super::TorqueForm;
 use crate::scene::Scene;
-use mico_dsl::{LinExpr, McCormickForm, Model, ModelError, VarSpec};
+use mico_dsl::{LinExpr, LinearConstraint, McCormickForm, Model, ModelError, Var, VarSpec};
 use mico_macros::constraint;
 
 /// Adds the torque surrogates and records their variables in `h`.
@@ -27,6 +34,7 @@ pub fn add(
     form: TorqueForm,
     mccormick: McCormickForm,
     pieces: usize,
+    torque_hull: bool,
 ) -> Result<(), ModelError> {
     let obj = scene.object();
     for t in 0..h.fingers.len() {
@@ -61,6 +69,9 @@ pub fn add(
                     let bilinear = m.add(
                         constraint!(w == sigma * lever_force, name = tag("ct8"), pieces = pieces).form(mccormick),
                     )?;
+                    if torque_hull {
+                        add_facet_envelopes(m, scene, &fv, w, &tag("ct8f"))?;
+                    }
                     TorqueVars::Body { sigma, lever_force, w, bilinear }
                 }
                 TorqueForm::Paper => {
@@ -104,5 +115,43 @@ pub fn add(
             h.fingers[t][c].torque = vars;
         }
     }
+    Ok(())
+}
+
+/// The torque hull of one finger at one step (body form): `w = Σ_f w_f` with each facet's
+/// `w_f ≈ s_f·L_f`, `L_f = |e_f|(α_f1 + α_f2)`, within the McCormick envelope of
+/// `[lo, hi] × [0, L̄_f]` scaled by the facet's binary (its perspective):
+///
+/// ```text
+/// lo·L_f ≤ w_f ≤ hi·L_f,   hi·L_f + L̄_f·s_f − hi·L̄_f·T_f ≤ w_f ≤ L̄_f·s_f + lo·L_f − lo·L̄_f·T_f
+/// ```
+///
+/// with `[lo, hi]` the facet's contact range ([`super::FacetVars::s_range`]) and
+/// `L̄_f = |e_f|·A_f`. At an integer point one facet is active, `w = w_f` and the other copies
+/// are 0 (at `T_f = 0` the rows force `w_f = 0`), so nothing feasible is cut off; at a fractional
+/// one each facet's share of the torque stays within its own lever range and force limit, where
+/// the aggregate envelope of `σ·L` over `[0, 1] × [0, max_f L̄_f]` lets a finger spread over
+/// facets combine one facet's lever with another's force. The share of facet f is the column
+/// `{name}[f]`, its rows `{name}[f]lo`, `…hi`, `…lo2`, `…hi2`, and the sum row `{name}_sum`.
+fn add_facet_envelopes(m: &mut Model, scene: &Scene, fv: &FingerVars, w: Var, name: &str) -> Result<(), ModelError> {
+    let mut shares = LinExpr::new();
+    for v in &fv.facets {
+        let (lo, hi) = v.s_range;
+        let len = scene.object().facet(v.facet).length();
+        let l_max = len * v.alpha_sum_max;
+        let l_f: LinExpr = len * v.alpha1 + len * v.alpha2;
+        let tag = |row: &str| format!("{name}[{}]{row}", v.facet);
+        let w_f = m.add_var(VarSpec::continuous(0.0, hi * l_max).named(tag("")))?;
+        let (s, on) = (LinExpr::from(v.s), LinExpr::from(v.contact));
+        m.add(LinearConstraint::geq(w_f, lo * l_f.clone()).named(tag("lo")))?;
+        m.add(LinearConstraint::leq(w_f, hi * l_f.clone()).named(tag("hi")))?;
+        m.add(
+            LinearConstraint::geq(w_f, hi * l_f.clone() + l_max * s.clone() - (hi * l_max) * on.clone())
+                .named(tag("lo2")),
+        )?;
+        m.add(LinearConstraint::leq(w_f, l_max * s + lo * l_f - (lo * l_max) * on).named(tag("hi2")))?;
+        shares += w_f;
+    }
+    m.add(LinearConstraint::equals(w, shares).named(format!("{name}_sum")))?;
     Ok(())
 }

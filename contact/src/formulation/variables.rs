@@ -36,6 +36,11 @@ pub struct FacetVars {
     /// Largest `α₁ + α₂` (the force's normal part) that the finger's force limit allows on
     /// this facet at this step ([`crate::friction::FrictionCone::weight_bounds`]).
     pub alpha_sum_max: f64,
+    /// The range `[lo, hi]` of `s_f` while the facet is active (`lo·T_f ≤ s_f ≤ hi·T_f`, CT3):
+    /// the scene's `finger_facet_margin` from the facet's ends or, with the reach bounds, the
+    /// part of the facet a finger can reach at this step and, sticking, one step later (the
+    /// margin's range for a facet it cannot reach, whose binary is fixed at 0).
+    pub s_range: (f64, f64),
     /// This facet's share `β_f` of the friction margin, with the force hull on
     /// ([`super::FormulationOptions::force_hull`]) and the margin term in the cost: the finger's
     /// `β` is `Σ_f β_f`, and each `β_f` is at most twice either ray weight of its facet.
@@ -141,6 +146,7 @@ pub fn create(
     let fingers = scene.fingers();
     let ws = fingers.workspace;
     let f_max = fingers.force_max;
+    let margin = scene.object().finger_facet_margin();
     let alpha_max = std::f64::consts::SQRT_2 * f_max;
     let tau_max = scene.object().radius() * alpha_max * (1.0 + max_mu(scene));
     let mut all_fingers = Vec::with_capacity(scene.steps());
@@ -173,6 +179,7 @@ pub fn create(
                     // no point of the facet is reachable here (and, sticking, one step later)
                     m.set_bounds(contact, 0.0, 0.0)?;
                 }
+                let s_range = reach.and_then(|r| r.contact[t][k]).unwrap_or((margin, 1.0 - margin));
                 facets.push(FacetVars {
                     facet: f,
                     contact,
@@ -180,6 +187,7 @@ pub fn create(
                     alpha1: var(m, ftag("a1"), 0.0, wb.alpha1)?,
                     alpha2: var(m, ftag("a2"), 0.0, wb.alpha2)?,
                     alpha_sum_max: wb.sum,
+                    s_range,
                     beta,
                 });
             }

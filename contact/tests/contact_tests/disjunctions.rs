@@ -37,17 +37,7 @@ fn both_lowerings_give_the_same_verdict_and_optimum() {
             let b = solve(name, backend, DisjunctionLowering::BigM);
             let h = solve(name, backend, DisjunctionLowering::Hull);
             let (bs, hs) = (&b.solution, &h.solution);
-            eprintln!(
-                "{name} {backend}: bigm {} {:?} {:.3}s {} nodes; hull {} {:?} {:.3}s {} nodes",
-                bs.status.as_str(),
-                bs.objective,
-                bs.solve_seconds,
-                bs.nodes.unwrap_or(0),
-                hs.status.as_str(),
-                hs.objective,
-                hs.solve_seconds,
-                hs.nodes.unwrap_or(0)
-            );
+            eprintln!("{name} {backend}: bigm {}; hull {}", crate::common::brief(bs), crate::common::brief(hs));
             if !(bs.status.decided() && hs.status.decided()) {
                 continue; // a limit on a shared machine: nothing to compare
             }

@@ -7,12 +7,14 @@
 
 use crate::common;
 
-use crate::common::load;
-use mico_backends::{BackendKind, SolveOptions, Status as BackendStatus};
-use mico_contact::formulation::{formulate, ForceCost, FormulationOptions};
+#[cfg(feature = "clarabel")]
+use crate::common::relaxation_value;
+use crate::common::{load, lowered};
+use mico_backends::{BackendKind, SolveOptions};
+use mico_contact::formulation::{ForceCost, FormulationOptions};
 use mico_contact::planner::{plan, Plan, PlanOptions};
 use mico_contact::solution::Status;
-use mico_dsl::{lower, LowerOptions, StandardForm};
+use mico_dsl::StandardForm;
 use std::time::Duration;
 
 /// Per-solve time limit of these tests.
@@ -38,11 +40,6 @@ fn solve(name: &str, backend: BackendKind, form: &FormulationOptions) -> Plan {
     plan(&scene, &opts).unwrap_or_else(|e| panic!("{name} on {backend} (force hull {h}, cost {c}): {e}"))
 }
 
-fn lowered(name: &str, form: &FormulationOptions) -> StandardForm {
-    let cm = formulate(&load(name), form).unwrap();
-    lower(&cm.model, &LowerOptions::default()).unwrap().form
-}
-
 fn relative_tol(v: f64) -> f64 {
     1e-6 * v.abs().max(1.0)
 }
@@ -57,14 +54,7 @@ fn every_form_gives_the_same_verdict_and_optimum() {
         for name in SCENES {
             let plans: Vec<Plan> = forms.iter().map(|&(h, c)| solve(name, backend, &options(h, c))).collect();
             for (p, (h, c)) in plans.iter().zip(&forms) {
-                let s = &p.solution;
-                eprintln!(
-                    "{name} {backend} hull {h} cost {c}: {} {:?} {:.3}s {} nodes",
-                    s.status.as_str(),
-                    s.objective,
-                    s.solve_seconds,
-                    s.nodes.unwrap_or(0)
-                );
+                eprintln!("{name} {backend} hull {h} cost {c}: {}", common::brief(&p.solution));
             }
             let a = &plans[0].solution;
             for b in plans[1..].iter().map(|p| &p.solution) {
@@ -85,26 +75,6 @@ fn every_form_gives_the_same_verdict_and_optimum() {
     }
     let total = 2 * SCENES.len() * BackendKind::compiled().len();
     assert!(compared + 2 >= total, "only {compared} of {total} pairs decided");
-}
-
-/// Drops integrality, or fixes every integer column at `fix` (by column name), and solves.
-#[cfg(feature = "clarabel")]
-fn relaxation_value(mut form: StandardForm, fix: Option<&[(String, f64)]>) -> f64 {
-    for c in &mut form.columns {
-        if let Some(values) = fix.filter(|_| c.integer) {
-            let v = values.iter().find(|(n, _)| *n == c.name).unwrap_or_else(|| panic!("no value for {}", c.name)).1;
-            c.lb = v;
-            c.ub = v;
-        }
-        c.integer = false;
-    }
-    let opts = SolveOptions { time_limit: Some(TIME_LIMIT), ..SolveOptions::default() };
-    let r = BackendKind::Bnb.instance().unwrap().solve(&form, &opts).unwrap();
-    match r.status {
-        BackendStatus::Optimal => r.objective.unwrap(),
-        BackendStatus::Infeasible => f64::INFINITY,
-        other => panic!("relaxation ended {other}"),
-    }
 }
 
 /// Every scene of the problem set: the hull's relaxation bound is never below the paper rows',

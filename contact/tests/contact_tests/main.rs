@@ -22,4 +22,5 @@ mod render;
 mod scenes;
 mod schema;
 mod symmetry;
+mod torque_hull;
 mod verify;

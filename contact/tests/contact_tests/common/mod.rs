@@ -1,16 +1,53 @@
-//! Shared helpers: scene loading and hand-built, analytically balanced solutions.
+//! Shared helpers: scene loading, lowering a scene's model and solving its continuous (or
+//! fixed-binary) relaxation, a solution in one line for the log, and hand-built, analytically
+//! balanced solutions.
 
 #![allow(dead_code)]
 
 use std::path::PathBuf;
 
+#[cfg(feature = "clarabel")]
+use mico_backends::{BackendKind, SolveOptions, Status as BackendStatus};
+use mico_contact::formulation::{formulate, FormulationOptions};
 use mico_contact::geometry::Vec2;
 use mico_contact::solution::{EnvironmentForceSolution, FingerSolution, Solution, Status, StepSolution};
 use mico_contact::Scene;
+use mico_dsl::{lower, LowerOptions, StandardForm};
 
 /// `contact/scenes`.
 pub fn scenes_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes")
+}
+
+/// The scene's model under `form`, lowered with the default options.
+pub fn lowered(name: &str, form: &FormulationOptions) -> StandardForm {
+    let cm = formulate(&load(name), form).unwrap_or_else(|e| panic!("{name}: {e}"));
+    lower(&cm.model, &LowerOptions::default()).unwrap_or_else(|e| panic!("{name}: {e}")).form
+}
+
+/// Drops integrality, or fixes every integer column at `fix` (by column name), and solves.
+#[cfg(feature = "clarabel")]
+pub fn relaxation_value(mut form: StandardForm, fix: Option<&[(String, f64)]>) -> f64 {
+    for c in &mut form.columns {
+        if let Some(values) = fix.filter(|_| c.integer) {
+            let v = values.iter().find(|(n, _)| *n == c.name).unwrap_or_else(|| panic!("no value for {}", c.name)).1;
+            c.lb = v;
+            c.ub = v;
+        }
+        c.integer = false;
+    }
+    let opts = SolveOptions { time_limit: Some(std::time::Duration::from_secs(10)), ..SolveOptions::default() };
+    let r = BackendKind::Bnb.instance().unwrap().solve(&form, &opts).unwrap();
+    match r.status {
+        BackendStatus::Optimal => r.objective.unwrap(),
+        BackendStatus::Infeasible => f64::INFINITY,
+        other => panic!("relaxation ended {other}"),
+    }
+}
+
+/// One line for a test's log: status, objective, time and nodes of a solution.
+pub fn brief(s: &Solution) -> String {
+    format!("{} {:?} {:.3}s {} nodes", s.status.as_str(), s.objective, s.solve_seconds, s.nodes.unwrap_or(0))
 }
 
 /// Loads `contact/scenes/<name>.toml`.
