@@ -14,7 +14,7 @@ use super::CliResult;
 use indicatif::{ProgressBar, ProgressStyle};
 use mico::backends::{BackendKind, SolveOptions};
 use mico::contact::exact::{plan_exact, ExactOptions};
-use mico::contact::formulation::TorqueForm;
+use mico::contact::formulation::{torque_hull_table, TorqueForm};
 use mico::contact::planner::{plan, prepare, Plan, PlanOptions};
 use mico::contact::verdict::Verdict;
 use mico::contact::Scene;
@@ -221,10 +221,11 @@ pub fn run(a: Args) -> CliResult {
                 formulation.torque = form;
                 formulation.disjunctions = disj;
                 let prepared = prepare(scene, &formulation, &LowerOptions::default())?;
-                let table = match lower(&prepared.contact.model, &LowerOptions::default()) {
+                let mut table = match lower(&prepared.contact.model, &LowerOptions::default()) {
                     Ok(l) => bounds_table(&l),
                     Err(e) => format!("bounds: not derived, lowering stopped: {e}\n"),
                 };
+                table += &torque_hull_table(&prepared.contact).unwrap_or_default();
                 bar.suspend(|| {
                     println!("== {} / {} / symmetry {} / {disj}", scene.name(), form_name(form), symmetry.name());
                     print!("{table}");

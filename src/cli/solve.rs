@@ -6,7 +6,9 @@
 use super::solver_args::{check_output_path, print_race_lines, SolverArgs};
 use super::CliResult;
 use mico::contact::exact::{plan_exact, ExactOptions};
-use mico::contact::formulation::{CostTerms, ForceCost, FormulationOptions, SymmetryOrder, TorqueForm};
+use mico::contact::formulation::{
+    torque_hull_table, CostTerms, ForceCost, FormulationOptions, SymmetryOrder, TorqueForm,
+};
 use mico::contact::planner::{prepare, solve_prepared, PlanOptions};
 use mico::contact::verdict::Verdict;
 use mico::contact::{render, Scene};
@@ -252,6 +254,9 @@ pub fn run(a: Args) -> CliResult {
         match lower(&prepared.contact.model, &LowerOptions::default()) {
             Ok(l) => print!("{}", bounds_table(&l)),
             Err(e) => println!("bounds: not derived, lowering stopped: {e}"),
+        }
+        if let Some(t) = torque_hull_table(&prepared.contact) {
+            print!("{t}");
         }
     }
     if let Some(form) = &prepared.form {

@@ -349,15 +349,25 @@ fn a_scene_decided_by_bound_propagation_says_why() {
 }
 
 #[test]
-fn solve_takes_the_torque_hull_and_writes_its_rows() {
+fn solve_takes_the_torque_hull_and_writes_and_prints_its_rows() {
     let scene = root().join("contact/scenes/block_lift_1f.toml").display().to_string();
     for (flag, rows) in [("on", true), ("off", false)] {
         let lp = tmp(&format!("block_lift_1f_torque_hull_{flag}.lp"));
-        let o =
-            mico(&["solve", &scene, "--time-limit", "30", "--torque-hull", flag, "--write-lp", lp.to_str().unwrap()]);
+        let o = mico(&[
+            "solve",
+            &scene,
+            "--time-limit",
+            "30",
+            "--torque-hull",
+            flag,
+            "--print-bounds",
+            "--write-lp",
+            lp.to_str().unwrap(),
+        ]);
         let stdout = String::from_utf8_lossy(&o.stdout);
         assert!(o.status.success(), "{flag}: {stdout}{}", String::from_utf8_lossy(&o.stderr));
         assert!(stdout.contains("infeasible"), "{flag}: {stdout}");
+        assert_eq!(stdout.contains("torque hull envelopes ("), rows, "--print-bounds lists the shares: {stdout}");
         let text = std::fs::read_to_string(&lp).unwrap();
         assert_eq!(
             text.contains("ct8f_"),

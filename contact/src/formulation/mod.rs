@@ -28,7 +28,8 @@ use crate::scene::Scene;
 use mico_dsl::{DisjunctionLowering, McCormickForm, Model, ModelError};
 pub use symmetry::SymmetryOrder;
 use thiserror::Error;
-pub use variables::{EnvironmentVars, FacetVars, FingerVars, Handles, TorqueVars};
+pub use torque::torque_hull_table;
+pub use variables::{EnvironmentVars, FacetShare, FacetVars, FingerVars, Handles, TorqueVars};
 
 /// How the torque `(p − q) × λ` of a finger is relaxed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]

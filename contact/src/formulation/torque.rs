@@ -20,7 +20,8 @@
 //! active facet whose contact range is narrower than `[0, 1]`; not an exact reformulation of the
 //! aggregate envelope, so its optimum can be higher (measured: BENCHMARKS.md, "The torque hull").
 
-use super::variables::{FingerVars, Handles, TorqueVars};
+use super::variables::{FacetShare, FingerVars, Handles, TorqueVars};
+use super::ContactModel;
 use super::TorqueForm;
 use crate::scene::Scene;
 use mico_dsl::{LinExpr, LinearConstraint, McCormickForm, Model, ModelError, Var, VarSpec};
@@ -69,10 +70,9 @@ pub fn add(
                     let bilinear = m.add(
                         constraint!(w == sigma * lever_force, name = tag("ct8"), pieces = pieces).form(mccormick),
                     )?;
-                    if torque_hull {
-                        add_facet_envelopes(m, scene, &fv, w, &tag("ct8f"))?;
-                    }
-                    TorqueVars::Body { sigma, lever_force, w, bilinear }
+                    let shares =
+                        if torque_hull { add_facet_envelopes(m, scene, &fv, w, &tag("ct8f"))? } else { Vec::new() };
+                    TorqueVars::Body { sigma, lever_force, w, bilinear, shares }
                 }
                 TorqueForm::Paper => {
                     let world: Vec<_> = obj.vertices().iter().map(|&v| pose.rotate(v)).collect();
@@ -133,8 +133,15 @@ pub fn add(
 /// the aggregate envelope of `σ·L` over `[0, 1] × [0, max_f L̄_f]` lets a finger spread over
 /// facets combine one facet's lever with another's force. The share of facet f is the column
 /// `{name}[f]`, its rows `{name}[f]lo`, `…hi`, `…lo2`, `…hi2`, and the sum row `{name}_sum`.
-fn add_facet_envelopes(m: &mut Model, scene: &Scene, fv: &FingerVars, w: Var, name: &str) -> Result<(), ModelError> {
-    let mut shares = LinExpr::new();
+fn add_facet_envelopes(
+    m: &mut Model,
+    scene: &Scene,
+    fv: &FingerVars,
+    w: Var,
+    name: &str,
+) -> Result<Vec<FacetShare>, ModelError> {
+    let mut sum = LinExpr::new();
+    let mut shares = Vec::with_capacity(fv.facets.len());
     for v in &fv.facets {
         let (lo, hi) = v.s_range;
         let len = scene.object().facet(v.facet).length();
@@ -150,8 +157,50 @@ fn add_facet_envelopes(m: &mut Model, scene: &Scene, fv: &FingerVars, w: Var, na
                 .named(tag("lo2")),
         )?;
         m.add(LinearConstraint::leq(w_f, l_max * s + lo * l_f - (lo * l_max) * on).named(tag("hi2")))?;
-        shares += w_f;
+        sum += w_f;
+        shares.push(FacetShare { facet: v.facet, w: w_f, s_range: (lo, hi), l_max });
     }
-    m.add(LinearConstraint::equals(w, shares).named(format!("{name}_sum")))?;
-    Ok(())
+    m.add(LinearConstraint::equals(w, sum).named(format!("{name}_sum")))?;
+    Ok(shares)
+}
+
+/// The torque hull's envelopes of a model, one line per facet share (its column, the ranges of
+/// `s_f` and `L_f` it was built from, and whether the facet's binary is fixed at 0), for
+/// `--print-bounds`: these rows are written by the contact model itself, so the DSL's big-M and
+/// McCormick tables do not list them. `None` when the model has no torque hull.
+pub fn torque_hull_table(cm: &ContactModel) -> Option<String> {
+    let m = &cm.model;
+    let lines: Vec<String> = cm
+        .handles
+        .fingers
+        .iter()
+        .flatten()
+        .flat_map(|fv| {
+            let shares = match &fv.torque {
+                TorqueVars::Body { shares, .. } => shares.as_slice(),
+                _ => &[],
+            };
+            shares.iter().filter_map(move |sh| {
+                let contact = fv.facets.iter().find(|v| v.facet == sh.facet)?.contact;
+                let fixed = if m.var(contact).ub == 0.0 { "  (facet unreachable: T fixed at 0)" } else { "" };
+                let s_range = format!("[{:.5e}, {:.5e}]", sh.s_range.0, sh.s_range.1);
+                Some(format!(
+                    "  {:<20} {:<20} {s_range:<27} [0, {:.5e}]{fixed}",
+                    m.var(sh.w).name,
+                    m.var(contact).name,
+                    sh.l_max
+                ))
+            })
+        })
+        .collect();
+    if lines.is_empty() {
+        return None;
+    }
+    let mut s = format!("torque hull envelopes ({})\n", lines.len());
+    s += &format!("  {:<20} {:<20} {:<27} L_f range\n", "w_f", "binary T_f", "s_f range");
+    for l in lines {
+        s += &l;
+        s.push('\n');
+    }
+    Some(s)
 }

@@ -16,7 +16,7 @@ use crate::common::relaxation_value;
 use crate::common::{load, lowered};
 use mico_backends::{BackendKind, SolveOptions};
 use mico_contact::exact::{plan_exact, ExactOptions};
-use mico_contact::formulation::{formulate, FormulationOptions, TorqueForm};
+use mico_contact::formulation::{formulate, torque_hull_table, FormulationOptions, TorqueForm};
 use mico_contact::planner::{plan, Plan, PlanOptions};
 use mico_contact::solution::Status;
 use mico_contact::verdict::Verdict;
@@ -205,4 +205,50 @@ fn the_rows_hold_at_exact_products_and_zero_the_share_off_contact() {
         assert!(rows.iter().any(|r| r.violation(&x) > 1e-3), "facet {}: a share without contact holds", v.facet);
     }
     assert!(checked >= 3 * fv.facets.len(), "{checked} points");
+}
+
+/// `--print-bounds`' torque hull table: one line per facet share, naming the share's column and
+/// its facet's binary, with the contact range and force range the share's rows were built from
+/// (read back from the `hi` and `lo2` rows' coefficients), and facets whose binary the reach
+/// bounds fixed at 0 marked; no table without the hull.
+#[test]
+fn the_bounds_table_lists_every_share_with_the_ranges_of_its_rows() {
+    for name in ["block_pivot_2f", "wall_push_pivot_lift_2f"] {
+        let scene = load(name);
+        assert!(torque_hull_table(&formulate(&scene, &options(false)).unwrap()).is_none(), "{name}");
+        let cm = formulate(&scene, &options(true)).unwrap();
+        let m = &cm.model;
+        let table = torque_hull_table(&cm).expect("a table with the hull on");
+        let mut listed = 0;
+        for fv in cm.handles.fingers.iter().flatten() {
+            let shares = match &fv.torque {
+                mico_contact::formulation::TorqueVars::Body { shares, .. } => shares.clone(),
+                other => panic!("not the body form: {other:?}"),
+            };
+            assert_eq!(shares.len(), fv.facets.len(), "{name}: one share per allowed facet");
+            for (sh, v) in shares.iter().zip(&fv.facets) {
+                let share = &m.var(sh.w).name;
+                let row = |suffix: &str| {
+                    let n = format!("{share}{suffix}");
+                    m.constraints().iter().find(|r| r.name.as_deref() == Some(n.as_str())).expect("the share's row")
+                };
+                let coef = |r: &mico_dsl::LinearConstraint, x: mico_dsl::Var| {
+                    r.expr.terms.iter().filter(|(y, _)| *y == x).map(|(_, a)| *a).sum::<f64>()
+                };
+                // hi: w_f ≤ hi·L_f, so α₁'s coefficient is −hi·|e_f|; lo2: its s coefficient is −L̄_f
+                let len = scene.object().facet(v.facet).length();
+                let hi = -coef(row("hi"), v.alpha1) / len;
+                let l_max = -coef(row("lo2"), v.s);
+                assert!((hi - v.s_range.1).abs() < 1e-12 && (l_max - sh.l_max).abs() < 1e-12, "{name} {share}");
+                let line = table.lines().find(|l| l.split_whitespace().next() == Some(share.as_str())).expect("listed");
+                assert!(line.contains(&m.var(v.contact).name), "{line}");
+                assert!(line.contains(&format!("[{:.5e}, {:.5e}]", v.s_range.0, v.s_range.1)), "{line}");
+                assert!(line.contains(&format!("[0, {:.5e}]", sh.l_max)), "{line}");
+                assert_eq!(line.contains("unreachable"), m.var(v.contact).ub == 0.0, "{line}");
+                listed += 1;
+            }
+        }
+        assert!(table.starts_with(&format!("torque hull envelopes ({listed})\n")), "{name}: {table}");
+        assert_eq!(table.lines().count(), listed + 2, "{name}: a title, a header and one line per share");
+    }
 }
