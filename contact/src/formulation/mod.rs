@@ -277,7 +277,7 @@ pub fn formulate(scene: &Scene, options: &FormulationOptions) -> Result<ContactM
     sticking::add(&mut model, scene, &h)?;
     environment::add(&mut model, scene, &h)?;
     regions::add(&mut model, scene, &h, options.disjunctions)?;
-    torque::add(&mut model, scene, &mut h, options.torque, options.mccormick_form, pieces, options.torque_hull)?;
+    torque::add(&mut model, scene, &mut h, options, pieces)?;
     dynamics::add(&mut model, scene, &h)?;
     cost::set(&mut model, scene, &h, options.cost, options.force_cost)?;
     if options.symmetry_breaking {

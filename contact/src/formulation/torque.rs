@@ -21,29 +21,28 @@
 //! aggregate envelope, so its optimum can be higher (measured: BENCHMARKS.md, "The torque hull").
 
 use super::variables::{FacetShare, FingerVars, Handles, TorqueVars};
-use super::ContactModel;
-use super::TorqueForm;
+use super::{ContactModel, FormulationOptions, TorqueForm};
 use crate::scene::Scene;
-use mico_dsl::{LinExpr, LinearConstraint, McCormickForm, Model, ModelError, Var, VarSpec};
+use mico_dsl::{LinExpr, LinearConstraint, Model, ModelError, Var, VarSpec};
 use mico_macros::constraint;
 
-/// Adds the torque surrogates and records their variables in `h`.
+/// Adds the torque surrogates (in `options.torque`'s form, envelopes of `pieces` pieces in
+/// `options.mccormick_form`, with `options.torque_hull`) and records their variables in `h`.
 pub fn add(
     m: &mut Model,
     scene: &Scene,
     h: &mut Handles,
-    form: TorqueForm,
-    mccormick: McCormickForm,
+    options: &FormulationOptions,
     pieces: usize,
-    torque_hull: bool,
 ) -> Result<(), ModelError> {
+    let (mccormick, torque_hull) = (options.mccormick_form, options.torque_hull);
     let obj = scene.object();
     for t in 0..h.fingers.len() {
         let pose = scene.trajectory().poses()[t];
         for c in 0..h.fingers[t].len() {
             let fv = h.fingers[t][c].clone();
             let tag = |n: &str| format!("{n}[{c}][{t}]");
-            let vars = match form {
+            let vars = match options.torque {
                 TorqueForm::Body => {
                     // L within the largest normal part the force limit allows, times |e|. The
                     // lever keeps [0, 1] and uniform pieces: bounding it by 1 − margin, or
