@@ -168,7 +168,8 @@ pub struct Args {
     /// first step), `lex` (also lexicographically over the first steps) or `off`.
     #[arg(long, default_value = "on", value_parser = parse_symmetry)]
     symmetry: Symmetry,
-    /// Before solving, print every derived big-M and every McCormick envelope's ranges.
+    /// Before solving, print every derived big-M and every McCormick envelope's ranges (with
+    /// `--torque-hull on`, each facet share's too).
     #[arg(long)]
     print_bounds: bool,
     /// Lowering of the facet (CT3) and region (CT7) disjunctions: `bigm` or `hull`.

@@ -224,8 +224,9 @@ impl Default for FormulationOptions {
             force_hull: true,
             force_cost: ForceCost::default(),
             reach_bounds: true,
-            // Measured (BENCHMARKS.md, "The torque hull"): `bnb` needs 1.3–2.6× fewer nodes on
-            // the 2-finger scenes; HiGHS, which wins most of the race, is 16–90% slower there.
+            // Measured (BENCHMARKS.md, "The torque hull"): `bnb` needs 1.6–2.6× fewer nodes on
+            // the 2-finger scenes that branch; HiGHS, which wins most races, is 16–90% slower on
+            // the 2-finger pivots, the rotation and the transverse wall.
             torque_hull: false,
         }
     }

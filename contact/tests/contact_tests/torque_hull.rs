@@ -126,6 +126,8 @@ fn the_continuous_relaxation_is_never_weaker() {
         let off = relaxation_value(lowered(name, &options(false)), None);
         let on = relaxation_value(lowered(name, &options(true)), None);
         eprintln!("{name}: relaxation bound without the torque hull {off}, with it {on}");
+        // every scene here has a plan: an infeasible relaxation (+∞) would be a hull cutting it off
+        assert!(off.is_finite() && on.is_finite(), "{name}: relaxation {off} without, {on} with the hull");
         assert!(on >= off - tol(off), "{name}: {on} below {off}");
         if on > off + 1e-4 * off.abs().max(1.0) {
             tighter.push(name);
@@ -157,11 +159,23 @@ fn the_rows_are_four_per_facet_and_one_sum_per_finger_and_step() {
 
 /// Row by row on hand-built points of the 2-finger lift: with one facet active, every `ct8f` row
 /// of that finger and step holds when `w = w_f = s·L_f` is the exact product, at the ends and the
-/// middle of the facet's contact range and at the corners of its force range; with the facet off,
-/// a nonzero share violates a row.
+/// middle of the facet's contact range and at the corners of its force range (the force limit's
+/// among them, `L_f = L̄_f`); with the facet half on, its rows allow exactly the perspective of a
+/// corner of the envelope (so they are scaled by the binary); with the facet off, a nonzero share
+/// violates a row.
 #[test]
 fn the_rows_hold_at_exact_products_and_zero_the_share_off_contact() {
-    let scene = load("block_lift_2f");
+    check_rows_at_hand_built_points("block_lift_2f");
+    // slanted facets: the force limit's corner lies beyond either ray weight's own bound, so a
+    // wrong `L̄_f` (one ray's bound instead of their sum's) breaks a row there
+    let corner_beyond = check_rows_at_hand_built_points("triangle_pivot_2f");
+    assert!(corner_beyond > 0, "the triangle has no facet whose A_f exceeds both ray bounds");
+}
+
+/// The checks of [`the_rows_hold_at_exact_products_and_zero_the_share_off_contact`] on finger 0
+/// at step 1 of `name`; returns how many facets have `A_f` above both ray weights' bounds.
+fn check_rows_at_hand_built_points(name: &str) -> usize {
+    let scene = load(name);
     let cm = formulate(&scene, &options(true)).unwrap();
     let (m, h) = (&cm.model, &cm.handles);
     let (t, c) = (1, 0);
@@ -174,14 +188,21 @@ fn the_rows_hold_at_exact_products_and_zero_the_share_off_contact() {
     let rows: Vec<_> =
         m.constraints().iter().filter(|r| r.name.as_deref().is_some_and(|n| n.starts_with(&prefix))).collect();
     assert_eq!(rows.len(), 4 * fv.facets.len() + 1);
-    let mut checked = 0;
+    let (mut checked, mut corner_beyond) = (0, 0);
     for v in &fv.facets {
         let (lo, hi) = v.s_range;
         let len = scene.object().facet(v.facet).length();
         let w_f = m.var_by_name(&format!("{prefix}[{}]", v.facet)).expect("the facet's share");
         let (a1_max, a2_max) = (m.var(v.alpha1).ub, m.var(v.alpha2).ub);
+        // the force limit's corner α₁ + α₂ = A_f (L_f = L̄_f), where the second pair of rows binds
+        let a_sum = v.alpha_sum_max;
+        let corner1 = (a1_max.min(a_sum), a_sum - a1_max.min(a_sum));
+        let corner2 = (a_sum - a2_max.min(a_sum), a2_max.min(a_sum));
+        for (a1, a2) in [corner1, corner2] {
+            assert!(a1 <= a1_max + 1e-12 && a2 <= a2_max + 1e-12, "facet {}: A_f above α's bounds", v.facet);
+        }
         for s in [lo, 0.5 * (lo + hi), hi] {
-            for (a1, a2) in [(0.0, 0.0), (a1_max, 0.0), (0.0, a2_max), (0.5 * a1_max, 0.5 * a2_max)] {
+            for (a1, a2) in [(0.0, 0.0), (a1_max, 0.0), (0.0, a2_max), (0.5 * a1_max, 0.5 * a2_max), corner1, corner2] {
                 if a1 + a2 > v.alpha_sum_max + 1e-12 {
                     continue; // outside the facet's force set (ct4)
                 }
@@ -198,13 +219,39 @@ fn the_rows_hold_at_exact_products_and_zero_the_share_off_contact() {
                 checked += 1;
             }
         }
+        // half on (T_f = ½, the relaxation's perspective of a corner (s, L̄_f)): the share's own rows
+        // allow exactly ½·s·L̄_f there, so they are scaled by T_f, not written for T_f = 1
+        let own: Vec<_> = rows
+            .iter()
+            .filter(|r| r.name.as_deref().is_some_and(|n| n.starts_with(&format!("{prefix}[{}]", v.facet))))
+            .collect();
+        assert_eq!(own.len(), 4);
+        let (a1, a2) = (0.5 * corner1.0, 0.5 * corner1.1);
+        for s in [lo, hi] {
+            let at = |share: f64| {
+                let mut x = vec![0.0; m.vars().len()];
+                for (var, value) in [(v.contact, 0.5), (v.s, 0.5 * s), (v.alpha1, a1), (v.alpha2, a2), (w_f, share)] {
+                    x[var.index()] = value;
+                }
+                own.iter().map(|r| r.violation(&x)).fold(0.0, f64::max)
+            };
+            let exact = 0.5 * s * len * a_sum;
+            assert!(at(exact) <= 1e-9, "facet {}: ½ on at s {s}: {}", v.facet, at(exact));
+            let off_by = 0.25 * (hi - lo) * len * a_sum;
+            let wrong = if s == lo { exact + off_by } else { exact - off_by };
+            assert!(at(wrong) > 1e-6, "facet {}: ½ on at s {s}, a share {wrong} beside {exact} holds", v.facet);
+        }
         // off contact (T_f = 0, s_f = 0, α = 0) the share must be 0
         let mut x = vec![0.0; m.vars().len()];
         x[w_f.index()] = 0.1;
         x[w.index()] = 0.1;
         assert!(rows.iter().any(|r| r.violation(&x) > 1e-3), "facet {}: a share without contact holds", v.facet);
+        if a_sum > a1_max.max(a2_max) * (1.0 + 1e-9) {
+            corner_beyond += 1;
+        }
     }
-    assert!(checked >= 3 * fv.facets.len(), "{checked} points");
+    assert!(checked >= 3 * fv.facets.len(), "{name}: {checked} points");
+    corner_beyond
 }
 
 /// `--print-bounds`' torque hull table: one line per facet share, naming the share's column and
