@@ -8,18 +8,17 @@
 //! Each combination runs `--repeat` times when its first run decided (a run stopped by the time
 //! limit is not repeated: its time is the limit); the table shows the median time.
 
-use super::solve::{parse_symmetry, ModelArgs, Symmetry};
+use super::solve::{bounds_report, parse_symmetry, ModelArgs, Symmetry};
 use super::solver_args::{check_output_path, time_limit};
 use super::CliResult;
 use indicatif::{ProgressBar, ProgressStyle};
 use mico::backends::{BackendKind, SolveOptions};
 use mico::contact::exact::{plan_exact, ExactOptions};
-use mico::contact::formulation::{torque_hull_table, TorqueForm};
+use mico::contact::formulation::TorqueForm;
 use mico::contact::planner::{plan, prepare, Plan, PlanOptions};
 use mico::contact::verdict::Verdict;
 use mico::contact::Scene;
-use mico::dsl::lower::report::bounds_table;
-use mico::dsl::{lower, DisjunctionLowering, LowerOptions};
+use mico::dsl::{DisjunctionLowering, LowerOptions};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -221,11 +220,7 @@ pub fn run(a: Args) -> CliResult {
                 formulation.torque = form;
                 formulation.disjunctions = disj;
                 let prepared = prepare(scene, &formulation, &LowerOptions::default())?;
-                let mut table = match lower(&prepared.contact.model, &LowerOptions::default()) {
-                    Ok(l) => bounds_table(&l),
-                    Err(e) => format!("bounds: not derived, lowering stopped: {e}\n"),
-                };
-                table += &torque_hull_table(&prepared.contact).unwrap_or_default();
+                let table = bounds_report(&prepared.contact);
                 bar.suspend(|| {
                     println!("== {} / {} / symmetry {} / {disj}", scene.name(), form_name(form), symmetry.name());
                     print!("{table}");

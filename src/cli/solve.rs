@@ -7,7 +7,7 @@ use super::solver_args::{check_output_path, print_race_lines, SolverArgs};
 use super::CliResult;
 use mico::contact::exact::{plan_exact, ExactOptions};
 use mico::contact::formulation::{
-    torque_hull_table, CostTerms, ForceCost, FormulationOptions, SymmetryOrder, TorqueForm,
+    torque_hull_table, ContactModel, CostTerms, ForceCost, FormulationOptions, SymmetryOrder, TorqueForm,
 };
 use mico::contact::planner::{prepare, solve_prepared, PlanOptions};
 use mico::contact::verdict::Verdict;
@@ -65,6 +65,18 @@ pub struct ModelArgs {
     /// physics. Ignored with `--formulation paper`.
     #[arg(long, default_value = "off", value_parser = parse_on_off, action = clap::ArgAction::Set)]
     pub torque_hull: bool,
+}
+
+/// `--print-bounds`' text for a prepared model (`solve` and `bench`): the lowering's big-M and
+/// McCormick tables, then the torque hull's shares when the model has them. `prepare` keeps
+/// only the standard form, so the model is lowered again for the lowering's records (cheap).
+pub(super) fn bounds_report(contact: &ContactModel) -> String {
+    let mut report = match lower(&contact.model, &LowerOptions::default()) {
+        Ok(l) => bounds_table(&l),
+        Err(e) => format!("bounds: not derived, lowering stopped: {e}\n"),
+    };
+    report += &torque_hull_table(contact).unwrap_or_default();
+    report
 }
 
 /// `--pieces`: 1 to [`mico::contact::scene::MAX_MCCORMICK_PIECES`].
@@ -251,14 +263,7 @@ pub fn run(a: Args) -> CliResult {
     let prepared = prepare(&scene, &opts.formulation.for_backend(opts.backend), &LowerOptions::default())?;
     let prepare_seconds = preparing.elapsed().as_secs_f64();
     if a.print_bounds {
-        // `prepare` keeps only the form; lower again for the big-M records (cheap).
-        match lower(&prepared.contact.model, &LowerOptions::default()) {
-            Ok(l) => print!("{}", bounds_table(&l)),
-            Err(e) => println!("bounds: not derived, lowering stopped: {e}"),
-        }
-        if let Some(t) = torque_hull_table(&prepared.contact) {
-            print!("{t}");
-        }
+        print!("{}", bounds_report(&prepared.contact));
     }
     if let Some(form) = &prepared.form {
         if let Some(p) = &a.write_mps {

@@ -157,7 +157,7 @@ fn add_facet_envelopes(
         )?;
         m.add(LinearConstraint::leq(w_f, l_max * s + lo * l_f - (lo * l_max) * on).named(tag("hi2")))?;
         sum += w_f;
-        shares.push(FacetShare { facet: v.facet, w: w_f, s_range: (lo, hi), l_max });
+        shares.push(FacetShare { w: w_f, l_max });
     }
     m.add(LinearConstraint::equals(w, sum).named(format!("{name}_sum")))?;
     Ok(shares)
@@ -179,16 +179,15 @@ pub fn torque_hull_table(cm: &ContactModel) -> Option<String> {
                 TorqueVars::Body { shares, .. } => shares.as_slice(),
                 _ => &[],
             };
-            shares.iter().filter_map(move |sh| {
-                let contact = fv.facets.iter().find(|v| v.facet == sh.facet)?.contact;
-                let fixed = if m.var(contact).ub == 0.0 { "  (facet unreachable: T fixed at 0)" } else { "" };
-                let s_range = format!("[{:.5e}, {:.5e}]", sh.s_range.0, sh.s_range.1);
-                Some(format!(
+            shares.iter().zip(&fv.facets).map(|(sh, v)| {
+                let fixed = if m.var(v.contact).ub == 0.0 { "  (facet unreachable: T fixed at 0)" } else { "" };
+                let s_range = format!("[{:.5e}, {:.5e}]", v.s_range.0, v.s_range.1);
+                format!(
                     "  {:<20} {:<20} {s_range:<27} [0, {:.5e}]{fixed}",
                     m.var(sh.w).name,
-                    m.var(contact).name,
+                    m.var(v.contact).name,
                     sh.l_max
-                ))
+                )
             })
         })
         .collect();

@@ -63,8 +63,8 @@ pub enum TorqueVars {
         w: Var,
         /// The bilinear equality.
         bilinear: BilinearId,
-        /// Each facet's share of `w`, with the torque hull on
-        /// ([`super::FormulationOptions::torque_hull`]); empty without it.
+        /// Each facet's share of `w`, in the order of [`FingerVars::facets`], with the torque
+        /// hull on ([`super::FormulationOptions::torque_hull`]); empty without it.
         shares: Vec<FacetShare>,
     },
     /// Paper form: `τ = w₁ − w₂`, `w₁ ≈ r_x·λ_y`, `w₂ ≈ r_y·λ_x`.
@@ -82,16 +82,12 @@ pub enum TorqueVars {
     },
 }
 
-/// One facet's share `w_f ≈ s_f·L_f` of a finger's body-frame product (the torque hull), with
-/// the ranges its envelope was built from.
+/// One facet's share `w_f ≈ s_f·L_f` of a finger's body-frame product (the torque hull). Its
+/// envelope's range of `s_f` is the facet's [`FacetVars::s_range`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct FacetShare {
-    /// Object facet index.
-    pub facet: usize,
     /// The share's column.
     pub w: Var,
-    /// The range of `s_f` while the facet is active ([`FacetVars::s_range`]).
-    pub s_range: (f64, f64),
     /// The upper end `L̄_f = |e_f|·A_f` of `L_f = |e_f|(α_f1 + α_f2)`, whose lower end is 0.
     pub l_max: f64,
 }
