@@ -96,6 +96,10 @@ pub struct BnbSettings {
     /// level, the level's decisions fixed by propagation in between (see the backend's
     /// documentation). Off, the root runs rounding and the fractional dive only.
     pub level_dive: bool,
+    /// Narrow each node's open integer columns by their reduced costs against the incumbent
+    /// (the reduced-cost fixing of MILP solvers, from the node's Lagrangian bound; see the
+    /// backend's documentation): the same optimum, fewer nodes.
+    pub reduced_cost_tightening: bool,
 }
 
 impl Default for BnbSettings {
@@ -110,6 +114,7 @@ impl Default for BnbSettings {
             log_every_seconds: 1.0,
             perspective: true,
             level_dive: true,
+            reduced_cost_tightening: true,
         }
     }
 }

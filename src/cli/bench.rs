@@ -1,5 +1,6 @@
 //! `mico bench [--backends highs,bnb,race] [--scenes DIR] [--repeat N] [--time-limit S] [--csv OUT.csv]
-//! [--formulations body,paper] [--symmetry on,off,lex] [--disjunctions bigm,hull] [--print-bounds]`:
+//! [--formulations body,paper] [--symmetry on,off,lex] [--disjunctions bigm,hull] [--print-bounds]
+//! [--reduced-costs on|off]`:
 //! the main job. Solves every scene with every compiled backend, and with the race of them
 //! (`mico solve`'s default) when there are two (and every listed formulation,
 //! symmetry choice and disjunction lowering), then prints one table; with `--print-bounds`, each
@@ -12,7 +13,7 @@ use super::solve::{bounds_report, parse_symmetry, ModelArgs, Symmetry};
 use super::solver_args::{check_output_path, time_limit};
 use super::CliResult;
 use indicatif::{ProgressBar, ProgressStyle};
-use mico::backends::{BackendKind, SolveOptions};
+use mico::backends::{BackendKind, BnbSettings, SolveOptions};
 use mico::contact::exact::{plan_exact, ExactOptions};
 use mico::contact::formulation::TorqueForm;
 use mico::contact::planner::{plan, prepare, Plan, PlanOptions};
@@ -63,6 +64,9 @@ pub struct Args {
     /// Also write the table as CSV.
     #[arg(long)]
     csv: Option<PathBuf>,
+    /// `bnb`: reduced-cost tightening at every node, `on` or `off` (see `mico solve`).
+    #[arg(long, default_value = "on", value_parser = super::solve::parse_on_off, action = clap::ArgAction::Set)]
+    reduced_costs: bool,
 }
 
 /// The paper's problem set, shipped with the sources.
@@ -239,7 +243,11 @@ pub fn run(a: Args) -> CliResult {
                 formulation.disjunctions = disj;
                 let opts = PlanOptions {
                     backend,
-                    solve: SolveOptions { time_limit: time_limit(Some(a.time_limit))?, ..SolveOptions::default() },
+                    solve: SolveOptions {
+                        time_limit: time_limit(Some(a.time_limit))?,
+                        bnb: BnbSettings { reduced_cost_tightening: a.reduced_costs, ..BnbSettings::default() },
+                        ..SolveOptions::default()
+                    },
                     formulation,
                     ..PlanOptions::default()
                 };
@@ -307,6 +315,7 @@ pub fn run(a: Args) -> CliResult {
         on_off(m.reach),
         on_off(m.torque_hull)
     );
+    println!("bnb: reduced-cost tightening {}", on_off(a.reduced_costs));
     print!("{}", table(&rows, a.repeat, a.time_limit));
     if let Some(p) = &a.csv {
         std::fs::write(p, csv(&rows)).map_err(|e| format!("cannot write `{}`: {e}", p.display()))?;

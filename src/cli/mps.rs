@@ -1,6 +1,6 @@
 //! `mico mps FILE.mps [--backend highs|bnb] [--time-limit S] [--gap G] [--threads N] [--json OUT.json]`
 
-use super::solver_args::{check_output_path, print_race_lines, SolverArgs};
+use super::solver_args::{check_output_path, print_notes, print_race_lines, SolverArgs};
 use super::CliResult;
 use mico::backends::{solve_model, Status};
 use mico::dsl::io::read_mps_file;
@@ -38,6 +38,7 @@ pub fn run(a: Args) -> CliResult {
     println!("gap        {}", fmt(r.gap()));
     println!("nodes      {}", r.nodes);
     println!("seconds    {:.3}", r.seconds);
+    print_notes(&r, a.solver.verbose);
     if let Some(path) = a.json {
         let j = serde_json::json!({
             "instance": a.file.display().to_string(),

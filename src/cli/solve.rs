@@ -3,7 +3,7 @@
 //! [--symmetry on|off|lex] [--priorities on|off] [--force-hull on|off] [--torque-hull on|off]
 //! [--disjunctions bigm|hull] [--print-bounds]`
 
-use super::solver_args::{check_output_path, print_race_lines, SolverArgs};
+use super::solver_args::{check_output_path, print_notes, print_race_lines, SolverArgs};
 use super::CliResult;
 use mico::contact::exact::{plan_exact, ExactOptions};
 use mico::contact::formulation::{
@@ -345,6 +345,7 @@ pub fn run(a: Args) -> CliResult {
             if !v.passed() && v.passed_up_to_relaxation() { ", within the McCormick relaxation" } else { "" }
         );
     }
+    print_notes(&plan.report, a.solver.verbose);
     if let Some(p) = &a.json {
         std::fs::write(p, serde_json::to_string_pretty(s)?)
             .map_err(|e| format!("cannot write `{}`: {e}", p.display()))?;

@@ -1,11 +1,11 @@
 //! The solver flags shared by `mico mps` and `mico solve`, and the lines both print about how
 //! the race went.
 
-use mico::backends::{BackendError, BackendKind, SolveOptions, SolveReport};
+use mico::backends::{BackendError, BackendKind, BnbSettings, SolveOptions, SolveReport};
 use std::error::Error;
 use std::time::Duration;
 
-/// `--backend`, `--time-limit`, `--gap`, `--threads`, `--verbose`.
+/// `--backend`, `--time-limit`, `--gap`, `--threads`, `--verbose`, `--reduced-costs`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct SolverArgs {
     /// Backend: `highs` or `bnb` (among those compiled in), or `race` (every compiled backend at once, each on its own thread; the first to decide wins and stops the others)
@@ -23,6 +23,10 @@ pub struct SolverArgs {
     /// Print the solver's log.
     #[arg(long)]
     pub verbose: bool,
+    /// `bnb`: narrow each node's integer columns by their reduced costs against the incumbent
+    /// (`on` or `off`; the same optimum either way).
+    #[arg(long, default_value = "on", value_parser = super::solve::parse_on_off, action = clap::ArgAction::Set)]
+    pub reduced_costs: bool,
 }
 
 impl SolverArgs {
@@ -38,6 +42,7 @@ impl SolverArgs {
             rel_gap: self.gap,
             threads: self.threads,
             verbose: self.verbose,
+            bnb: BnbSettings { reduced_cost_tightening: self.reduced_costs, ..BnbSettings::default() },
             ..SolveOptions::default()
         };
         // the library's check, its messages in terms of these flags
@@ -66,6 +71,16 @@ pub fn print_race_lines(report: &SolveReport) {
     }
     if let Some(shared) = mico::backends::exchange::summary(report) {
         println!("shared     {shared}");
+    }
+}
+
+/// With `--verbose`, prints the report's notes (how the backend reached its answer: bounds,
+/// relaxations, tightenings, who found the incumbents), one `note` line each.
+pub fn print_notes(report: &SolveReport, verbose: bool) {
+    if verbose {
+        for n in &report.notes {
+            println!("note       {n}");
+        }
     }
 }
 

@@ -378,3 +378,33 @@ fn solve_takes_the_torque_hull_and_writes_and_prints_its_rows() {
     let err = fails(&["solve", &scene, "--torque-hull", "yes"]);
     assert!(err.contains("--torque-hull") && err.contains("expected `on` or `off`"), "{err}");
 }
+
+#[test]
+fn reduced_costs_flag_reaches_bnb_and_verbose_prints_its_note() {
+    if !mico::backends::BackendKind::Bnb.is_compiled() {
+        return;
+    }
+    let mps = data("small_mip.mps");
+    for (flag, note) in [("on", true), ("off", false)] {
+        let o = mico(&["mps", &mps, "--backend", "bnb", "--time-limit", "30", "--verbose", "--reduced-costs", flag]);
+        let stdout = String::from_utf8_lossy(&o.stdout);
+        assert!(o.status.success(), "{flag}: {stdout}{}", String::from_utf8_lossy(&o.stderr));
+        assert!(stdout.contains("status     optimal"), "{flag}: {stdout}");
+        // every note is printed with --verbose, the tightening's only when it is on
+        assert!(stdout.contains("note       relaxations: "), "{flag}: {stdout}");
+        assert_eq!(stdout.contains("note       reduced-cost tightening: "), note, "{flag}: {stdout}");
+    }
+    // without --verbose, no notes
+    let o = mico(&["mps", &mps, "--backend", "bnb", "--time-limit", "30"]);
+    assert!(!String::from_utf8_lossy(&o.stdout).contains("note       "));
+    let err = fails(&["mps", &mps, "--reduced-costs", "yes"]);
+    assert!(err.contains("--reduced-costs") && err.contains("expected `on` or `off`"), "{err}");
+    let scene = root().join("contact/scenes/block_lift_1f.toml").display().to_string();
+    let o = mico(&["bench", "--only", "block_lift_1f", "--repeat", "1", "--backends", "bnb", "--reduced-costs", "off"]);
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success() && table.contains("bnb: reduced-cost tightening off"), "{table}");
+    let err = fails(&["bench", "--only", "block_lift_1f", "--reduced-costs", "maybe"]);
+    assert!(err.contains("--reduced-costs"), "{err}");
+    let err = fails(&["solve", &scene, "--reduced-costs", "1"]);
+    assert!(err.contains("--reduced-costs"), "{err}");
+}

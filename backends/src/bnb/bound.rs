@@ -88,13 +88,18 @@ fn cone_multiplier(p: &Problem, cones: &ConeDuals<'_>, k: usize) -> Option<[f64;
 pub(crate) const RESIDUAL_TOL: f64 = 1e-8;
 
 /// A dual bound and how it was obtained.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub(crate) struct DualBound {
     /// The bound (minimisation form), `−∞` when unavailable.
     pub value: f64,
     /// Columns whose infinite bound was passed over because their residual was below the
     /// tolerance.
     pub tolerated: usize,
+    /// The reduced costs `r_j` of the columns whose term used a side of the box (`r_j l_j` or
+    /// `r_j u_j`), 0 for the others; empty when the bound is unavailable. Every point `x` of the
+    /// box has `f(x) ≥ value + Σ_j (r_j x_j − min(r_j l_j, r_j u_j))`, which is what
+    /// [`super::reduced_cost`] uses.
+    pub reduced_costs: Vec<f64>,
 }
 
 /// The sign-correct multiplier of side `s` from Clarabel's value.
@@ -236,7 +241,7 @@ pub(crate) fn dual_bound(
     lb: &[f64],
     ub: &[f64],
 ) -> DualBound {
-    let unavailable = DualBound { value: f64::NEG_INFINITY, tolerated: 0 };
+    let unavailable = DualBound { value: f64::NEG_INFINITY, tolerated: 0, reduced_costs: Vec::new() };
     if z.len() != sides.len() || x.len() != p.n || z.iter().any(|v| !v.is_finite()) {
         return unavailable;
     }
@@ -268,11 +273,13 @@ pub(crate) fn dual_bound(
     let mut value = p.c0 - 0.5 * res.quad - res.bz;
     let mut mag = res.mag;
     let mut tolerated = 0;
+    let mut reduced_costs = vec![0.0; p.n];
     for j in 0..p.n {
         let rj = res.r[j];
         let tol = RESIDUAL_TOL * res.rabs[j].max(1.0);
         let term = if rj > 0.0 {
             if lb[j].is_finite() {
+                reduced_costs[j] = rj;
                 rj * lb[j]
             } else if rj <= tol {
                 tolerated += usize::from(!corrected[j]);
@@ -282,6 +289,7 @@ pub(crate) fn dual_bound(
             }
         } else if rj < 0.0 {
             if ub[j].is_finite() {
+                reduced_costs[j] = rj;
                 rj * ub[j]
             } else if -rj <= tol {
                 tolerated += usize::from(!corrected[j]);
@@ -298,7 +306,7 @@ pub(crate) fn dual_bound(
     if !value.is_finite() {
         return unavailable;
     }
-    DualBound { value: value - 8.0 * f64::EPSILON * mag, tolerated }
+    DualBound { value: value - 8.0 * f64::EPSILON * mag, tolerated, reduced_costs }
 }
 
 /// True when `z` proves that no point of the box satisfies the rows (see the module

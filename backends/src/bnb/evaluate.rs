@@ -1,5 +1,6 @@
 //! Evaluating one node in a worker: apply the path, propagate, solve the relaxation, bound it,
-//! try the heuristics, and choose the branching.
+//! narrow its integer columns by their reduced costs against the incumbent, try the
+//! heuristics, and choose the branching.
 //!
 //! How Clarabel's statuses are used:
 //!
@@ -16,6 +17,7 @@ use super::bound::{dual_bound, farkas_holds, ray_holds, ConeDuals};
 use super::branching::{choose, ChildEval, ChildSpec, NodeView, Observation, Pseudocosts};
 use super::presolve::Propagator;
 use super::problem::Problem;
+use super::reduced_cost::{tighten, Tightening};
 use super::relaxation::{QpSolution, QpStatus, Relaxation, Stopper, Template};
 use super::tree::Node;
 use crate::options::BnbSettings;
@@ -141,6 +143,10 @@ pub(crate) struct EvalStats {
     pub failed: u64,
     /// Nodes pruned by propagation.
     pub propagation_prunes: u64,
+    /// Integer columns narrowed by their reduced costs (summed over nodes).
+    pub reduced_cost_fixings: u64,
+    /// Relaxations solved again because reduced-cost tightening moved the box off the point.
+    pub reduced_cost_resolves: u64,
 }
 
 impl EvalStats {
@@ -155,6 +161,8 @@ impl EvalStats {
         self.rejected_almost += o.rejected_almost;
         self.failed += o.failed;
         self.propagation_prunes += o.propagation_prunes;
+        self.reduced_cost_fixings += o.reduced_cost_fixings;
+        self.reduced_cost_resolves += o.reduced_cost_resolves;
     }
 }
 
@@ -171,6 +179,27 @@ pub(crate) struct Outcome {
     pub observations: Vec<Observation>,
     /// Counters.
     pub stats: EvalStats,
+    /// A lower bound on the part of the node that reduced-cost tightening cut away (`+∞` when
+    /// none): not infeasible, only not improving, so it stays in the global bound.
+    pub excluded: f64,
+}
+
+/// What reduced-cost tightening left of a node.
+enum Tightened {
+    /// The node goes on over the narrowed box, with this bound and point.
+    Kept {
+        /// Valid bound of the narrowed box.
+        bound: f64,
+        /// Point in the narrowed box (the earlier point when it was inside).
+        x: Vec<f64>,
+        /// The point comes from a successful solve.
+        usable: bool,
+        /// The changes made (to pass on to the children) and the cut part's bound.
+        tightening: Tightening,
+    },
+    /// The narrowed box is settled (infeasible, or the solve stopped): the verdict, and the
+    /// bound of what was cut away (`+∞` when the node is returned whole).
+    Done(Verdict, f64),
 }
 
 /// The result of solving a box.
@@ -190,6 +219,8 @@ pub(crate) enum BoxResult {
         x: Vec<f64>,
         /// The point comes from a successful solve.
         usable: bool,
+        /// The bound's reduced costs ([`super::bound::DualBound::reduced_costs`]).
+        reduced_costs: Vec<f64>,
     },
 }
 
@@ -249,7 +280,7 @@ impl Worker {
                     v.max(lb[j]).min(ub[j])
                 })
                 .collect();
-            BoxResult::Bounded { bound: db.value, x, usable }
+            BoxResult::Bounded { bound: db.value, x, usable, reduced_costs: db.reduced_costs }
         };
         Ok(match sol.status {
             QpStatus::Stopped => BoxResult::Stopped,
@@ -290,6 +321,53 @@ impl Worker {
         self.solve_box(p, lb, ub)
     }
 
+    /// Narrows the open integer columns of the node's box by its reduced costs against the
+    /// incumbent ([`super::reduced_cost`]), propagates the changes, and solves the narrowed box
+    /// again when the point left it.
+    #[allow(clippy::too_many_arguments)]
+    fn tighten_by_reduced_costs(
+        &mut self,
+        sh: &Shared,
+        lb: &mut [f64],
+        ub: &mut [f64],
+        bound: f64,
+        x: Vec<f64>,
+        usable: bool,
+        reduced_costs: &[f64],
+    ) -> Result<Tightened, String> {
+        let p = sh.p;
+        let level = sh.incumbent - sh.tol.prune_tol(sh.incumbent);
+        let tightening = tighten(p, reduced_costs, bound, level, lb, ub);
+        if tightening.changes.is_empty() {
+            return Ok(Tightened::Kept { bound, x, usable, tightening });
+        }
+        self.stats.reduced_cost_fixings += tightening.changes.len() as u64;
+        let seeds: Vec<usize> = tightening.changes.iter().map(|c| c.col).collect();
+        if self.prop.run(p, lb, ub, Some(&seeds)).is_err() {
+            self.stats.propagation_prunes += 1;
+            return Ok(Tightened::Done(Verdict::Infeasible, tightening.excluded));
+        }
+        let outside = p.int_cols.iter().any(|&j| x[j] < lb[j] - sh.tol.int || x[j] > ub[j] + sh.tol.int);
+        if !outside {
+            let x = x.iter().zip(lb.iter().zip(ub.iter())).map(|(v, (l, u))| v.max(*l).min(*u)).collect();
+            return Ok(Tightened::Kept { bound, x, usable, tightening });
+        }
+        self.stats.reduced_cost_resolves += 1;
+        Ok(match self.solve_box(p, lb, ub)? {
+            BoxResult::Infeasible => Tightened::Done(Verdict::Infeasible, tightening.excluded),
+            // returned whole: its path does not hold the changes, so nothing was cut away
+            BoxResult::Stopped => Tightened::Done(Verdict::Stopped, f64::INFINITY),
+            BoxResult::Unbounded(_) => {
+                self.stats.failed += 1;
+                let x = x.iter().zip(lb.iter().zip(ub.iter())).map(|(v, (l, u))| v.max(*l).min(*u)).collect();
+                Tightened::Kept { bound, x, usable: false, tightening }
+            }
+            BoxResult::Bounded { bound: b2, x, usable, .. } => {
+                Tightened::Kept { bound: bound.max(b2), x, usable, tightening }
+            }
+        })
+    }
+
     /// Evaluates a node (see the module documentation).
     pub fn evaluate(&mut self, sh: &Shared, node: Node, plan: HeuristicPlan) -> Result<Outcome, String> {
         let p = sh.p;
@@ -299,6 +377,7 @@ impl Worker {
             candidates: Vec::new(),
             observations: Vec::new(),
             stats: EvalStats::default(),
+            excluded: f64::INFINITY,
         };
         let mut lb = sh.root_lb.to_vec();
         let mut ub = sh.root_ub.to_vec();
@@ -310,7 +389,7 @@ impl Worker {
         let is_root = out.node.path.is_none();
         let seeds_opt = if is_root { None } else { Some(&seeds[..]) };
         let res = self.propagate_and_solve(p, &mut lb, &mut ub, seeds_opt)?;
-        let (bound, x, usable) = match res {
+        let (bound, x, usable, reduced_costs) = match res {
             BoxResult::Infeasible => {
                 out.verdict = Verdict::Infeasible;
                 out.stats = self.take_stats();
@@ -329,10 +408,24 @@ impl Worker {
             }
             BoxResult::Unbounded(_) => {
                 self.stats.failed += 1;
-                (f64::NEG_INFINITY, lb.iter().zip(&ub).map(|(l, u)| mid(*l, *u)).collect(), false)
+                (f64::NEG_INFINITY, lb.iter().zip(&ub).map(|(l, u)| mid(*l, *u)).collect(), false, Vec::new())
             }
-            BoxResult::Bounded { bound, x, usable } => (bound, x, usable),
+            BoxResult::Bounded { bound, x, usable, reduced_costs } => (bound, x, usable, reduced_costs),
         };
+        let (bound, x, usable, tightening) = if sh.settings.reduced_cost_tightening {
+            match self.tighten_by_reduced_costs(sh, &mut lb, &mut ub, bound, x, usable, &reduced_costs)? {
+                Tightened::Kept { bound, x, usable, tightening } => (bound, x, usable, tightening),
+                Tightened::Done(verdict, excluded) => {
+                    out.verdict = verdict;
+                    out.excluded = excluded;
+                    out.stats = self.take_stats();
+                    return Ok(out);
+                }
+            }
+        } else {
+            (bound, x, usable, Tightening::default())
+        };
+        out.excluded = tightening.excluded;
         let node_bound = out.node.bound.max(bound);
         // pseudocost observation for the branching that created this node
         if let Some(b) = out.node.branch {
@@ -442,6 +535,16 @@ impl Worker {
                 out.node.bound = out.node.bound.max(child_min);
                 out.verdict = Verdict::Closed { unresolved: false };
             } else {
+                // the children cover only the box the reduced costs left
+                let children = children
+                    .into_iter()
+                    .map(|mut c| {
+                        let mut changes = tightening.changes.clone();
+                        changes.append(&mut c.changes);
+                        c.changes = changes;
+                        c
+                    })
+                    .collect();
                 out.verdict = Verdict::Branch(children);
             }
         }

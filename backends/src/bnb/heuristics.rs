@@ -166,7 +166,7 @@ impl Worker {
                     tub[k] = v;
                 }
                 match self.propagate_and_solve(p, &mut tlb, &mut tub, Some(&seeds))? {
-                    BoxResult::Bounded { bound, x: y, usable: true } => {
+                    BoxResult::Bounded { bound, x: y, usable: true, .. } => {
                         solved = Some((tlb, tub, bound, y));
                         break;
                     }

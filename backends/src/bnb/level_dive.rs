@@ -183,7 +183,7 @@ impl Worker {
             solves += 1;
             pending = false;
             match self.solve_box(p, &lb, &ub)? {
-                BoxResult::Bounded { bound, x: y, usable: true } => {
+                BoxResult::Bounded { bound, x: y, usable: true, .. } => {
                     if sh.tol.prunes(bound, cutoff) {
                         return Ok(None);
                     }

@@ -7,7 +7,8 @@
 //!              ─► on/off squares into perspective cones                perspective.rs
 //!              ─► Search: select a batch of nodes                      search.rs, tree.rs
 //!                   └► per worker: path → propagation → Clarabel QP    evaluate.rs, relaxation.rs
-//!                      → valid dual bound → heuristics → branching     bound.rs, heuristics.rs, branching.rs
+//!                      → valid dual bound → reduced-cost tightening    bound.rs, reduced_cost.rs
+//!                      → heuristics → branching                        heuristics.rs, branching.rs
 //!                        (the root also runs the level dive)           level_dive.rs
 //!                 (rayon over workers when threads > 1)                parallel.rs
 //!              ─► SolveReport (incumbent, bound, nodes, notes)         this file, log.rs
@@ -69,6 +70,16 @@
 //!   the level dive takes 3, and the lift is decided in 0.10 s instead of 0.45 s (medians of 5,
 //!   BENCHMARKS.md, "The level dive"). Where it finds nothing it costs at most one relaxation
 //!   per level.
+//! - **Reduced-cost tightening** ([`crate::BnbSettings::reduced_cost_tightening`], on by
+//!   default): a node's bound is `β = C + Σ_j min(r_j l_j, r_j u_j)` over its box, so a point
+//!   with `x_j = l_j + k` costs at least `β + r_j k`; an open integer column is narrowed to the
+//!   steps that can still beat the incumbent by more than the gap, the change is propagated and
+//!   inherited by the children, and the part cut away keeps its bound in the global bound (it
+//!   is not infeasible, only not improving). The relaxation is solved again only when the point
+//!   left the narrowed box. On the planner's 2-finger block pivot `bnb` needs 23 nodes instead
+//!   of 56, on the 2-finger rotation 26 instead of 78, with the same optima (BENCHMARKS.md,
+//!   "Reduced-cost tightening"); where the incumbent comes late (the tool pivot, the triangle)
+//!   it does not fire.
 //! - **Node selection default: depth-first until an incumbent, then best-bound with plunging.**
 //!   On the same 15 instances plain best-bound is as fast (0.279 s against 0.278 s geometric
 //!   mean). On 5 harder instances stopped at 10 s the plunging search held the better
@@ -102,6 +113,7 @@ mod parallel;
 mod perspective;
 mod presolve;
 mod problem;
+mod reduced_cost;
 mod relaxation;
 mod search;
 mod tree;
@@ -403,7 +415,7 @@ impl NodeRelaxation {
             BoxResult::Infeasible => NodeResult { status: NodeStatus::Infeasible, x: None, iterations },
             BoxResult::Stopped => NodeResult { status: NodeStatus::Stopped, x: None, iterations },
             BoxResult::Unbounded(_) => NodeResult { status: NodeStatus::Unbounded, x: None, iterations },
-            BoxResult::Bounded { bound, mut x, usable } => {
+            BoxResult::Bounded { bound, mut x, usable, .. } => {
                 let primal = usable.then(|| self.p.objective(&x));
                 x.truncate(n);
                 NodeResult { status: NodeStatus::Bounded { bound, primal }, x: usable.then_some(x), iterations }

@@ -402,6 +402,8 @@ impl<'a> Search<'a> {
             return;
         }
         self.nodes += 1;
+        // the part reduced-cost tightening cut away is closed by its bound
+        self.close(out.excluded);
         for o in &out.observations {
             self.pc.observe(o);
         }
@@ -556,6 +558,12 @@ impl<'a> Search<'a> {
             builds,
             self.workers.len()
         ));
+        if self.opts.bnb.reduced_cost_tightening {
+            self.notes.push(format!(
+                "reduced-cost tightening: {} integer column bound(s) narrowed against the incumbent, {} relaxation(s) solved again for it",
+                st.reduced_cost_fixings, st.reduced_cost_resolves
+            ));
+        }
         if !self.found_by.is_empty() {
             let parts: Vec<String> = self.found_by.iter().map(|(k, v)| format!("{k} {v}")).collect();
             self.notes.push(format!("incumbents found by: {}", parts.join(", ")));

@@ -44,6 +44,13 @@ fn check_instance(seed: u64, opts: &SolveOptions) -> Status {
                 mico_dsl::Sense::Maximize => bound >= got - 1e-9 * got.abs().max(1.0),
             };
             assert!(sense_ok, "seed {seed}: bound {bound} on the wrong side of {got}");
+            // and close to it: an optimal answer proves its value (a bound stuck at a constant,
+            // e.g. a part of the tree closed with a made-up bound, fails here)
+            assert!(
+                (bound - got).abs() <= 1e-5 * got.abs().max(1.0),
+                "seed {seed}: bound {bound} far from the optimum {got} ({:?})",
+                r.notes
+            );
         }
     }
     r.status
@@ -62,4 +69,39 @@ fn random_miqps_match_enumeration() {
     }
     // the generator makes both kinds
     assert!(optimal > 150 && infeasible > 20, "{optimal} optimal, {infeasible} infeasible");
+}
+
+/// The number of column bounds reduced-cost tightening narrowed, read from a report's notes
+/// (`None` when the search did not run, e.g. an instance decided by presolve).
+fn reduced_cost_fixings(notes: &[String]) -> Option<u64> {
+    let prefix = "reduced-cost tightening: ";
+    let note = notes.iter().find_map(|n| n.strip_prefix(prefix))?;
+    Some(note.split_whitespace().next().and_then(|w| w.parse().ok()).expect("a count"))
+}
+
+#[test]
+fn reduced_cost_tightening_keeps_every_optimum_and_fires() {
+    // both settings against the enumeration; the tightening must actually narrow bounds on
+    // some instances, or this test would not exercise it
+    let on = SolveOptions::default();
+    assert!(on.bnb.reduced_cost_tightening, "on by default");
+    let mut off = SolveOptions::default();
+    off.bnb.reduced_cost_tightening = false;
+    let mut fixings = 0;
+    let mut instances_with_fixings = 0;
+    for seed in 300..420u64 {
+        check_instance(seed, &off);
+        check_instance(seed, &on);
+        let mut rng = bnb_common::Rng::new(seed ^ 0xABCD);
+        let nb = 1 + rng.below(10);
+        let nc = 1 + rng.below(4);
+        let inst = random_instance(seed, nb, nc, 0.15);
+        let r = solve_model(&inst.model, BackendKind::Bnb, &LowerOptions::default(), &on).unwrap();
+        let n = reduced_cost_fixings(&r.notes).unwrap_or(0);
+        fixings += n;
+        instances_with_fixings += u64::from(n > 0);
+        let r_off = solve_model(&inst.model, BackendKind::Bnb, &LowerOptions::default(), &off).unwrap();
+        assert!(r_off.notes.iter().all(|n| !n.starts_with("reduced-cost tightening")), "off: no note");
+    }
+    assert!(instances_with_fixings >= 5, "{fixings} fixings on {instances_with_fixings} instances");
 }

@@ -5,9 +5,9 @@
 //! HiGHS's (an independent solver on the MILP with the cost's outer approximation), with the
 //! heuristic on or off, and the plan passes the physics verifier.
 
-use crate::common::load;
-use mico_backends::{BackendKind, BnbSettings, SolveOptions, SolveReport};
-use mico_contact::planner::{plan, Plan, PlanOptions};
+use crate::common::plan_with_bnb_settings;
+use mico_backends::{BackendKind, BnbSettings, SolveReport};
+use mico_contact::planner::Plan;
 use mico_contact::solution::Status;
 use std::time::Duration;
 
@@ -16,16 +16,7 @@ use std::time::Duration;
 const TIME_LIMIT: Duration = Duration::from_secs(60);
 
 fn solve(backend: BackendKind, level_dive: bool) -> Plan {
-    let opts = PlanOptions {
-        backend,
-        solve: SolveOptions {
-            time_limit: Some(TIME_LIMIT),
-            bnb: BnbSettings { level_dive, ..BnbSettings::default() },
-            ..SolveOptions::default()
-        },
-        ..PlanOptions::default()
-    };
-    plan(&load("block_lift_2f"), &opts).unwrap_or_else(|e| panic!("block_lift_2f on {backend}: {e}"))
+    plan_with_bnb_settings("block_lift_2f", backend, BnbSettings { level_dive, ..BnbSettings::default() }, TIME_LIMIT)
 }
 
 /// The Clarabel solves of a `bnb` report (its `relaxations: N Clarabel solves` note).

@@ -17,6 +17,7 @@ mod priorities;
 mod properties;
 mod race;
 mod reach;
+mod reduced_costs;
 mod relaxation;
 mod render;
 mod scenes;

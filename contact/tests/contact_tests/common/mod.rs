@@ -50,6 +50,23 @@ pub fn brief(s: &Solution) -> String {
     format!("{} {:?} {:.3}s {} nodes", s.status.as_str(), s.objective, s.solve_seconds, s.nodes.unwrap_or(0))
 }
 
+/// Plans scene `name` on `backend` with the default formulation, the given `bnb` settings and a
+/// time limit (which only keeps a stuck solve from stalling the tests).
+pub fn plan_with_bnb_settings(
+    name: &str,
+    backend: mico_backends::BackendKind,
+    bnb: mico_backends::BnbSettings,
+    time_limit: std::time::Duration,
+) -> mico_contact::planner::Plan {
+    use mico_contact::planner::{plan, PlanOptions};
+    let opts = PlanOptions {
+        backend,
+        solve: mico_backends::SolveOptions { time_limit: Some(time_limit), bnb, ..Default::default() },
+        ..PlanOptions::default()
+    };
+    plan(&load(name), &opts).unwrap_or_else(|e| panic!("{name} on {backend}: {e}"))
+}
+
 /// Loads `contact/scenes/<name>.toml`.
 pub fn load(name: &str) -> Scene {
     let path = scenes_dir().join(format!("{name}.toml"));
