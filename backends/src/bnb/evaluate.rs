@@ -197,9 +197,15 @@ enum Tightened {
         /// The changes made (to pass on to the children) and the cut part's bound.
         tightening: Tightening,
     },
-    /// The narrowed box is settled (infeasible, or the solve stopped): the verdict, and the
-    /// bound of what was cut away (`+∞` when the node is returned whole).
-    Done(Verdict, f64),
+    /// The narrowed box is empty (propagation or the relaxation proved it): every point of the
+    /// node that is left costs at least `excluded`, so the node closes with that bound.
+    NotImproving {
+        /// The bound of what was cut away.
+        excluded: f64,
+    },
+    /// The relaxation of the narrowed box was stopped by the time limit: the node goes back to
+    /// the tree whole (its path does not hold the changes).
+    Stopped,
 }
 
 /// The result of solving a box.
@@ -323,7 +329,8 @@ impl Worker {
 
     /// Narrows the open integer columns of the node's box by its reduced costs against the
     /// incumbent ([`super::reduced_cost`]), propagates the changes, and solves the narrowed box
-    /// again when the point left it.
+    /// again when the point left it or did not come from a successful solve (so a leaf made by
+    /// the narrowing is never closed without its own relaxation).
     #[allow(clippy::too_many_arguments)]
     fn tighten_by_reduced_costs(
         &mut self,
@@ -341,29 +348,37 @@ impl Worker {
         if tightening.changes.is_empty() {
             return Ok(Tightened::Kept { bound, x, usable, tightening });
         }
-        self.stats.reduced_cost_fixings += tightening.changes.len() as u64;
         let seeds: Vec<usize> = tightening.changes.iter().map(|c| c.col).collect();
         if self.prop.run(p, lb, ub, Some(&seeds)).is_err() {
+            self.stats.reduced_cost_fixings += tightening.changes.len() as u64;
             self.stats.propagation_prunes += 1;
-            return Ok(Tightened::Done(Verdict::Infeasible, tightening.excluded));
+            return Ok(Tightened::NotImproving { excluded: tightening.excluded });
         }
-        let outside = p.int_cols.iter().any(|&j| x[j] < lb[j] - sh.tol.int || x[j] > ub[j] + sh.tol.int);
-        if !outside {
+        let feas = sh.tol.feas;
+        let outside = (0..p.n).any(|j| {
+            let tol = if p.integer[j] { sh.tol.int } else { feas * lb[j].abs().max(ub[j].abs()).max(1.0) };
+            x[j] < lb[j] - tol || x[j] > ub[j] + tol
+        });
+        if !outside && usable {
+            self.stats.reduced_cost_fixings += tightening.changes.len() as u64;
             let x = x.iter().zip(lb.iter().zip(ub.iter())).map(|(v, (l, u))| v.max(*l).min(*u)).collect();
             return Ok(Tightened::Kept { bound, x, usable, tightening });
         }
+        let solved = self.solve_box(p, lb, ub)?;
+        if matches!(solved, BoxResult::Stopped) {
+            return Ok(Tightened::Stopped);
+        }
+        self.stats.reduced_cost_fixings += tightening.changes.len() as u64;
         self.stats.reduced_cost_resolves += 1;
-        Ok(match self.solve_box(p, lb, ub)? {
-            BoxResult::Infeasible => Tightened::Done(Verdict::Infeasible, tightening.excluded),
-            // returned whole: its path does not hold the changes, so nothing was cut away
-            BoxResult::Stopped => Tightened::Done(Verdict::Stopped, f64::INFINITY),
-            BoxResult::Unbounded(_) => {
+        Ok(match solved {
+            BoxResult::Infeasible => Tightened::NotImproving { excluded: tightening.excluded },
+            BoxResult::Bounded { bound: b2, x, usable, .. } => {
+                Tightened::Kept { bound: bound.max(b2), x, usable, tightening }
+            }
+            BoxResult::Stopped | BoxResult::Unbounded(_) => {
                 self.stats.failed += 1;
                 let x = x.iter().zip(lb.iter().zip(ub.iter())).map(|(v, (l, u))| v.max(*l).min(*u)).collect();
                 Tightened::Kept { bound, x, usable: false, tightening }
-            }
-            BoxResult::Bounded { bound: b2, x, usable, .. } => {
-                Tightened::Kept { bound: bound.max(b2), x, usable, tightening }
             }
         })
     }
@@ -412,12 +427,19 @@ impl Worker {
             }
             BoxResult::Bounded { bound, x, usable, reduced_costs } => (bound, x, usable, reduced_costs),
         };
-        let (bound, x, usable, tightening) = if sh.settings.reduced_cost_tightening {
+        let prunes_already = sh.tol.prunes(out.node.bound.max(bound), sh.incumbent);
+        let (bound, x, usable, tightening) = if sh.settings.reduced_cost_tightening && !prunes_already {
             match self.tighten_by_reduced_costs(sh, &mut lb, &mut ub, bound, x, usable, &reduced_costs)? {
                 Tightened::Kept { bound, x, usable, tightening } => (bound, x, usable, tightening),
-                Tightened::Done(verdict, excluded) => {
-                    out.verdict = verdict;
-                    out.excluded = excluded;
+                Tightened::Stopped => {
+                    out.verdict = Verdict::Stopped;
+                    out.stats = self.take_stats();
+                    return Ok(out);
+                }
+                Tightened::NotImproving { excluded } => {
+                    // nothing left that could improve the incumbent: closed like a pruned node
+                    out.node.bound = out.node.bound.max(bound).max(excluded);
+                    out.verdict = Verdict::Closed { unresolved: false };
                     out.stats = self.take_stats();
                     return Ok(out);
                 }
@@ -427,7 +449,9 @@ impl Worker {
         };
         out.excluded = tightening.excluded;
         let node_bound = out.node.bound.max(bound);
-        // pseudocost observation for the branching that created this node
+        // pseudocost observation for the branching that created this node; when the tightening
+        // above solved the narrowed box again, its gain is counted with the branching's (taking
+        // the bound before the tightening instead gave the 2-finger rotation 61 nodes, not 26)
         if let Some(b) = out.node.branch {
             if usable && bound.is_finite() && b.parent_bound.is_finite() && b.dist > 0.0 {
                 out.observations.push(Observation {

@@ -71,15 +71,16 @@
 //!   BENCHMARKS.md, "The level dive"). Where it finds nothing it costs at most one relaxation
 //!   per level.
 //! - **Reduced-cost tightening** ([`crate::BnbSettings::reduced_cost_tightening`], on by
-//!   default): a node's bound is `β = C + Σ_j min(r_j l_j, r_j u_j)` over its box, so a point
-//!   with `x_j = l_j + k` costs at least `β + r_j k`; an open integer column is narrowed to the
+//!   default): a node's bound is `β = C + Σ_j min(r_j l_j, r_j u_j)` over its box, so a feasible
+//!   point with `x_j = l_j + k` costs at least `β + r_j k` when `r_j > 0` (and one with
+//!   `x_j = u_j − k` at least `β + |r_j| k` when `r_j < 0`); an open integer column is narrowed to the
 //!   steps that can still beat the incumbent by more than the gap, the change is propagated and
 //!   inherited by the children, and the part cut away keeps its bound in the global bound (it
 //!   is not infeasible, only not improving). The relaxation is solved again only when the point
-//!   left the narrowed box. On the planner's 2-finger block pivot `bnb` needs 23 nodes instead
-//!   of 56, on the 2-finger rotation 26 instead of 78, with the same optima (BENCHMARKS.md,
-//!   "Reduced-cost tightening"); where the incumbent comes late (the tool pivot, the triangle)
-//!   it does not fire.
+//!   left the narrowed box or came from a failed solve. On the planner's 2-finger block pivot
+//!   `bnb` needs 23 nodes instead of 56, on the 2-finger rotation 26 instead of 78, with the
+//!   same optima (BENCHMARKS.md, "Reduced-cost tightening"); where the incumbent comes late
+//!   (the tool pivot, the tool slide, the triangle) it does not fire.
 //! - **Node selection default: depth-first until an incumbent, then best-bound with plunging.**
 //!   On the same 15 instances plain best-bound is as fast (0.279 s against 0.278 s geometric
 //!   mean). On 5 harder instances stopped at 10 s the plunging search held the better

@@ -1,8 +1,10 @@
 //! Reduced-cost tightening: narrowing a node's integer columns against the incumbent.
 //!
 //! A node's bound ([`super::bound::dual_bound`]) is `β = C + Σ_j min(r_j l_j, r_j u_j)` over the
-//! node's box, and every point `x` of the box has `f(x) ≥ C + Σ_j r_j x_j`. For one column with
-//! `r_j > 0` every other term is at least its minimum, so
+//! node's box, and every feasible point `x` of the box has `f(x) ≥ C + Σ_j r_j x_j`. For one
+//! column with
+//! `r_j > 0` every other term is at least its minimum, so every feasible point (rows, cones and
+//! box) has
 //!
 //! ```text
 //! f(x) ≥ β + r_j (x_j − l_j)        (and β + |r_j| (u_j − x_j) when r_j < 0).
@@ -15,6 +17,10 @@
 //! solvers; it holds for the convex QP relaxation because `β` is a Lagrangian bound (the
 //! argument needs no optimality of Clarabel's point, only the sign-correct multipliers the bound
 //! was computed from).
+//!
+//! A column whose residual the bound passed over (an infinite needed side and a residual below
+//! the bound's tolerance, [`super::bound::RESIDUAL_TOL`]) has `r_j = 0` here and is never
+//! narrowed; its small term is already in `β`, as it is in pruning.
 //!
 //! The parts cut away are not infeasible, only not improving: their smallest bound
 //! ([`Tightening::excluded`]) must stay in the search's global bound, exactly like the bound of a
@@ -59,12 +65,14 @@ pub(crate) fn tighten(p: &Problem, r: &[f64], bound: f64, level: f64, lb: &mut [
     }
     for &j in &p.int_cols {
         let (l, u, rj) = (lb[j], ub[j], r[j]);
-        if !(l.is_finite() && u.is_finite()) || l >= u || rj == 0.0 || !rj.is_finite() {
+        // only the cheap side (the one the bound used) must be finite
+        let cheap_side_finite = if rj > 0.0 { l.is_finite() } else { u.is_finite() };
+        if !cheap_side_finite || l >= u || rj == 0.0 || !rj.is_finite() {
             continue;
         }
         // the largest step away from the cheap side that can still matter
         let step = (room / rj.abs()).floor();
-        if step >= u - l {
+        if step >= u - l || !step.is_finite() {
             continue;
         }
         let cut_bound = bound + rj.abs() * (step + 1.0);
@@ -116,6 +124,23 @@ mod tests {
     #[test]
     fn the_default_cuts_nothing_away() {
         assert_eq!(Tightening::default(), Tightening { changes: vec![], excluded: f64::INFINITY });
+    }
+
+    #[test]
+    fn only_the_cheap_side_needs_to_be_finite() {
+        let mut p = binaries(2);
+        p.ub[0] = f64::INFINITY;
+        p.lb[1] = f64::NEG_INFINITY;
+        let (mut lb, mut ub) = (vec![0.0, f64::NEG_INFINITY], vec![f64::INFINITY, 4.0]);
+        // room 2.5: x0 ≤ 0 + 2 (r = 1), x1 ≥ 4 − 1 (r = −2); an r of the other sign would need
+        // the infinite side, and is left alone
+        let t = tighten(&p, &[1.0, -2.0], 0.0, 2.5, &mut lb, &mut ub);
+        assert_eq!((lb[0], ub[0]), (0.0, 2.0));
+        assert_eq!((lb[1], ub[1]), (3.0, 4.0));
+        assert_eq!(t.excluded, 3.0);
+        let (mut lb, mut ub) = (vec![0.0, f64::NEG_INFINITY], vec![f64::INFINITY, 4.0]);
+        let t = tighten(&p, &[-1.0, 2.0], 0.0, 2.5, &mut lb, &mut ub);
+        assert!(t.changes.is_empty());
     }
 
     #[test]

@@ -105,3 +105,37 @@ fn reduced_cost_tightening_keeps_every_optimum_and_fires() {
     }
     assert!(instances_with_fixings >= 5, "{fixings} fixings on {instances_with_fixings} instances");
 }
+
+#[test]
+fn with_a_large_gap_the_bound_stays_below_the_enumerated_optimum() {
+    // a loose gap prunes early, and the parts reduced-cost tightening cuts away are then far
+    // from the incumbent: their bounds must stay in the global bound for it to be valid
+    let opts = SolveOptions { rel_gap: 0.3, ..SolveOptions::default() };
+    let mut tightened = 0;
+    for seed in 420..560u64 {
+        let mut rng = bnb_common::Rng::new(seed ^ 0xABCD);
+        let nb = 1 + rng.below(10);
+        let nc = 1 + rng.below(4);
+        let inst = random_instance(seed, nb, nc, 0.15);
+        let Ok(l) = lower(&inst.model, &LowerOptions::plain()) else { continue };
+        let Some(best) = enumerate(&l.form).map(|v| l.form.user_objective(v)) else { continue };
+        let r = solve_model(&inst.model, BackendKind::Bnb, &LowerOptions::default(), &opts).unwrap();
+        assert_eq!(r.status, Status::Optimal, "seed {seed}: {:?}", r.notes);
+        let (got, bound) = (r.objective.unwrap(), r.bound.unwrap());
+        // the bound is a rigorous one (rounding only); the point is as accurate as the solves
+        let slack = 1e-9 * best.abs().max(1.0);
+        let accuracy = 1e-6 * best.abs().max(1.0);
+        match inst.model.objective().sense {
+            mico_dsl::Sense::Minimize => {
+                assert!(bound <= best + slack, "seed {seed}: bound {bound} above the optimum {best} ({:?})", r.notes);
+                assert!(got >= best - accuracy, "seed {seed}: {got} below the optimum {best}");
+            }
+            mico_dsl::Sense::Maximize => {
+                assert!(bound >= best - slack, "seed {seed}: bound {bound} below the optimum {best} ({:?})", r.notes);
+                assert!(got <= best + accuracy, "seed {seed}: {got} above the optimum {best}");
+            }
+        }
+        tightened += u64::from(reduced_cost_fixings(&r.notes).unwrap_or(0) > 0);
+    }
+    assert!(tightened >= 5, "the tightening fired on {tightened} instances");
+}
