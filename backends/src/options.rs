@@ -80,6 +80,10 @@ pub struct BnbSettings {
     pub node_selection: NodeSelection,
     /// Strong-branching candidates evaluated at most per node while pseudocosts initialise.
     pub strong_branching_candidates: usize,
+    /// Interior-point iterations at most per strong-branching child (`None`: solved to
+    /// Clarabel's tolerances). Any iterate gives a valid bound, so a capped child only ranks
+    /// the candidate by a weaker bound; node relaxations themselves are never capped.
+    pub strong_branching_iterations: Option<u32>,
     /// Run rounding + fixed-integer QP and diving heuristics.
     pub heuristics: bool,
     /// Tolerance on integrality.
@@ -108,6 +112,7 @@ impl Default for BnbSettings {
             branching: Branching::default(),
             node_selection: NodeSelection::default(),
             strong_branching_candidates: 8,
+            strong_branching_iterations: Some(8),
             heuristics: true,
             integrality_tol: 1e-6,
             log_every_nodes: 100,

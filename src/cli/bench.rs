@@ -1,6 +1,6 @@
 //! `mico bench [--backends highs,bnb,race] [--scenes DIR] [--repeat N] [--time-limit S] [--csv OUT.csv]
 //! [--formulations body,paper] [--symmetry on,off,lex] [--disjunctions bigm,hull] [--print-bounds]
-//! [--reduced-costs on|off]`:
+//! [--reduced-costs on|off] [--strong-branching-iterations N]`:
 //! the main job. Solves every scene with every compiled backend, and with the race of them
 //! (`mico solve`'s default) when there are two (and every listed formulation,
 //! symmetry choice and disjunction lowering), then prints one table; with `--print-bounds`, each
@@ -10,10 +10,10 @@
 //! limit is not repeated: its time is the limit); the table shows the median time.
 
 use super::solve::{bounds_report, parse_symmetry, ModelArgs, Symmetry};
-use super::solver_args::{check_output_path, time_limit};
+use super::solver_args::{bnb_settings, check_output_path, default_strong_branching_iterations, time_limit};
 use super::CliResult;
 use indicatif::{ProgressBar, ProgressStyle};
-use mico::backends::{BackendKind, BnbSettings, SolveOptions};
+use mico::backends::{BackendKind, SolveOptions};
 use mico::contact::exact::{plan_exact, ExactOptions};
 use mico::contact::formulation::TorqueForm;
 use mico::contact::planner::{plan, prepare, Plan, PlanOptions};
@@ -67,6 +67,10 @@ pub struct Args {
     /// `bnb`: reduced-cost tightening at every node, `on` or `off` (see `mico solve`).
     #[arg(long, default_value = "on", value_parser = super::solve::parse_on_off, action = clap::ArgAction::Set)]
     reduced_costs: bool,
+    /// `bnb`: interior-point iterations at most per strong-branching child (0: no cap; see
+    /// `mico solve`).
+    #[arg(long, default_value_t = default_strong_branching_iterations())]
+    strong_branching_iterations: u32,
 }
 
 /// The paper's problem set, shipped with the sources.
@@ -245,7 +249,7 @@ pub fn run(a: Args) -> CliResult {
                     backend,
                     solve: SolveOptions {
                         time_limit: time_limit(Some(a.time_limit))?,
-                        bnb: BnbSettings { reduced_cost_tightening: a.reduced_costs, ..BnbSettings::default() },
+                        bnb: bnb_settings(a.reduced_costs, a.strong_branching_iterations),
                         ..SolveOptions::default()
                     },
                     formulation,
@@ -315,7 +319,14 @@ pub fn run(a: Args) -> CliResult {
         on_off(m.reach),
         on_off(m.torque_hull)
     );
-    println!("bnb: reduced-cost tightening {}", on_off(a.reduced_costs));
+    println!(
+        "bnb: reduced-cost tightening {}, strong-branching iterations {}",
+        on_off(a.reduced_costs),
+        match a.strong_branching_iterations {
+            0 => "uncapped".to_string(),
+            k => format!("at most {k}"),
+        }
+    );
     print!("{}", table(&rows, a.repeat, a.time_limit));
     if let Some(p) = &a.csv {
         std::fs::write(p, csv(&rows)).map_err(|e| format!("cannot write `{}`: {e}", p.display()))?;

@@ -5,7 +5,8 @@ use mico::backends::{BackendError, BackendKind, BnbSettings, SolveOptions, Solve
 use std::error::Error;
 use std::time::Duration;
 
-/// `--backend`, `--time-limit`, `--gap`, `--threads`, `--verbose`, `--reduced-costs`.
+/// `--backend`, `--time-limit`, `--gap`, `--threads`, `--verbose`, `--reduced-costs`,
+/// `--strong-branching-iterations`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct SolverArgs {
     /// Backend: `highs` or `bnb` (among those compiled in), or `race` (every compiled backend at once, each on its own thread; the first to decide wins and stops the others)
@@ -27,6 +28,24 @@ pub struct SolverArgs {
     /// (`on` or `off`; the same optimum either way).
     #[arg(long, default_value = "on", value_parser = super::solve::parse_on_off, action = clap::ArgAction::Set)]
     pub reduced_costs: bool,
+    /// `bnb`: interior-point iterations at most per strong-branching child solve (0: no cap,
+    /// each child solved to Clarabel's tolerances).
+    #[arg(long, default_value_t = default_strong_branching_iterations())]
+    pub strong_branching_iterations: u32,
+}
+
+/// The library's default cap, as the flag's default (0 for none).
+pub fn default_strong_branching_iterations() -> u32 {
+    BnbSettings::default().strong_branching_iterations.unwrap_or(0)
+}
+
+/// The `bnb` settings of `--reduced-costs` and `--strong-branching-iterations`.
+pub fn bnb_settings(reduced_costs: bool, strong_branching_iterations: u32) -> BnbSettings {
+    BnbSettings {
+        reduced_cost_tightening: reduced_costs,
+        strong_branching_iterations: (strong_branching_iterations > 0).then_some(strong_branching_iterations),
+        ..BnbSettings::default()
+    }
 }
 
 impl SolverArgs {
@@ -42,7 +61,7 @@ impl SolverArgs {
             rel_gap: self.gap,
             threads: self.threads,
             verbose: self.verbose,
-            bnb: BnbSettings { reduced_cost_tightening: self.reduced_costs, ..BnbSettings::default() },
+            bnb: bnb_settings(self.reduced_costs, self.strong_branching_iterations),
             ..SolveOptions::default()
         };
         // the library's check, its messages in terms of these flags

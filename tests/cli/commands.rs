@@ -408,3 +408,34 @@ fn reduced_costs_flag_reaches_bnb_and_verbose_prints_its_note() {
     let err = fails(&["solve", &scene, "--reduced-costs", "1"]);
     assert!(err.contains("--reduced-costs"), "{err}");
 }
+
+#[test]
+fn strong_branching_iterations_flag_caps_the_strong_branching_solves() {
+    if !mico::backends::BackendKind::Bnb.is_compiled() {
+        return;
+    }
+    let scene = root().join("contact/scenes/block_slide_1f.toml").display().to_string();
+    // the count of capped solves, from the `relaxations:` note
+    let capped = |cap: &str| -> u64 {
+        let o = mico(&[
+            "solve",
+            &scene,
+            "--backend",
+            "bnb",
+            "--time-limit",
+            "60",
+            "--verbose",
+            "--strong-branching-iterations",
+            cap,
+        ]);
+        let stdout = String::from_utf8_lossy(&o.stdout).into_owned();
+        assert!(o.status.success() && stdout.contains("status     optimal"), "{cap}: {stdout}");
+        let note = stdout.lines().find_map(|l| l.strip_prefix("note       relaxations: ")).expect("the note");
+        let (_, rest) = note.split_once("strong-branching, ").expect("strong-branching count");
+        rest.split(' ').next().and_then(|w| w.parse().ok()).unwrap_or_else(|| panic!("{note}"))
+    };
+    assert!(capped("3") > 0, "a cap of 3 iterations stops some strong-branching solves");
+    assert_eq!(capped("0"), 0, "0 means no cap");
+    let err = fails(&["solve", &scene, "--strong-branching-iterations", "many"]);
+    assert!(err.contains("--strong-branching-iterations"), "{err}");
+}

@@ -141,6 +141,8 @@ pub(crate) struct EvalStats {
     pub rejected_almost: u64,
     /// Failed relaxation solves.
     pub failed: u64,
+    /// Relaxation solves stopped at their iteration cap (strong branching's).
+    pub capped: u64,
     /// Nodes pruned by propagation.
     pub propagation_prunes: u64,
     /// Integer columns narrowed by their reduced costs (summed over nodes).
@@ -160,6 +162,7 @@ impl EvalStats {
         self.unconfirmed_infeasible += o.unconfirmed_infeasible;
         self.rejected_almost += o.rejected_almost;
         self.failed += o.failed;
+        self.capped += o.capped;
         self.propagation_prunes += o.propagation_prunes;
         self.reduced_cost_fixings += o.reduced_cost_fixings;
         self.reduced_cost_resolves += o.reduced_cost_resolves;
@@ -307,6 +310,10 @@ impl Worker {
             QpStatus::DualInfeasible { .. } => BoxResult::Unbounded(sol.x.clone()),
             QpStatus::Failed => {
                 self.stats.failed += 1;
+                bounded(self, false)
+            }
+            QpStatus::IterationCap => {
+                self.stats.capped += 1;
                 bounded(self, false)
             }
         })
@@ -535,7 +542,10 @@ impl Worker {
                     return ChildEval::Infeasible;
                 }
                 strong_stats.strong += 1;
-                match worker.propagate_and_solve(p, &mut clb, &mut cub, Some(&[col])) {
+                worker.relax.iteration_cap = sh.settings.strong_branching_iterations;
+                let solved = worker.propagate_and_solve(p, &mut clb, &mut cub, Some(&[col]));
+                worker.relax.iteration_cap = None;
+                match solved {
                     Ok(BoxResult::Infeasible) => ChildEval::Infeasible,
                     Ok(BoxResult::Stopped) | Err(_) => ChildEval::Unknown,
                     Ok(BoxResult::Unbounded(_)) => ChildEval::Bound(node_bound),

@@ -81,6 +81,13 @@
 //!   `bnb` needs 23 nodes instead of 56, on the 2-finger rotation 26 instead of 78, with the
 //!   same optima (BENCHMARKS.md, "Reduced-cost tightening"); where the incumbent comes late
 //!   (the tool pivot, the tool slide, the triangle) it does not fire.
+//! - **Strong-branching children capped at 8 interior-point iterations**
+//!   ([`crate::BnbSettings::strong_branching_iterations`]): the bound formula holds for any
+//!   iterate's multipliers, so a capped child is only ranked by a weaker bound. Strong branching
+//!   is most of a small tree's solves (132 of 193 on the 2-finger rotation), and a child solved
+//!   to the tolerances takes about 15 iterations. Over the decided scenes of the problem set
+//!   `bnb` took 12.7 s in all against 16.6 s uncapped (medians of 3, every scene faster or
+//!   equal, the same optima; BENCHMARKS.md, "Strong branching on capped solves").
 //! - **Node selection default: depth-first until an incumbent, then best-bound with plunging.**
 //!   On the same 15 instances plain best-bound is as fast (0.279 s against 0.278 s geometric
 //!   mean). On 5 harder instances stopped at 10 s the plunging search held the better
@@ -385,6 +392,13 @@ impl NodeRelaxation {
     pub fn root_box(&self) -> (Vec<f64>, Vec<f64>) {
         let n = self.p.perspective.form_cols;
         (self.p.lb[..n].to_vec(), self.p.ub[..n].to_vec())
+    }
+
+    /// Caps the interior-point iterations of the following solves (`None`: no cap), as strong
+    /// branching does ([`crate::BnbSettings::strong_branching_iterations`]). A capped solve
+    /// reports the bound of the iterate it stopped at, and no point.
+    pub fn set_iteration_cap(&mut self, cap: Option<u32>) {
+        self.worker.relax.iteration_cap = cap;
     }
 
     /// Times the Clarabel solver was built so far.

@@ -29,7 +29,7 @@ use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultInfo, DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
 };
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -75,6 +75,8 @@ pub(crate) enum QpStatus {
     },
     /// Stopped by the time limit (the termination callback).
     Stopped,
+    /// Stopped at [`Relaxation::iteration_cap`]: the iterate still gives a valid (weaker) bound.
+    IterationCap,
     /// Iteration limit, numerical error or lack of progress.
     Failed,
 }
@@ -232,6 +234,12 @@ pub(crate) struct Relaxation {
     stopper: Stopper,
     /// Times the solver was (re)built.
     pub builds: u64,
+    /// Interior-point iterations at most for the next solves (`None`: Clarabel's own limit).
+    /// Any iterate's multipliers give a valid bound ([`super::bound`]), so a capped solve is
+    /// only a weaker one; strong branching uses it to rank candidates cheaply.
+    pub iteration_cap: Option<u32>,
+    /// The cap as the termination callback reads it (`u32::MAX`: none).
+    cap_for_callback: Arc<AtomicU32>,
 }
 
 impl Relaxation {
@@ -250,6 +258,8 @@ impl Relaxation {
             mode: RelaxationMode::UpdateInPlace,
             stopper,
             builds: 0,
+            iteration_cap: None,
+            cap_for_callback: Arc::new(AtomicU32::new(u32::MAX)),
         };
         for j in 0..n {
             r.has_lb[j] = lb[j].is_finite();
@@ -379,7 +389,10 @@ impl Relaxation {
         let mut solver =
             DefaultSolver::new(&t.p, &t.q, &a, &b, &cones, settings()?).map_err(|e| format!("Clarabel setup: {e}"))?;
         let stop = self.stopper.clone();
-        solver.set_termination_callback(move |_info: &DefaultInfo<f64>| stop.is_stopped());
+        let cap = self.cap_for_callback.clone();
+        solver.set_termination_callback(move |info: &DefaultInfo<f64>| {
+            stop.is_stopped() || info.iterations >= cap.load(Ordering::Relaxed)
+        });
         Ok(solver)
     }
 
@@ -432,6 +445,7 @@ impl Relaxation {
         let Some(solver) = self.solver.as_mut() else {
             return Err("Clarabel solver missing".into());
         };
+        self.cap_for_callback.store(self.iteration_cap.unwrap_or(u32::MAX), Ordering::Relaxed);
         solver.solve();
         let sol = &solver.solution;
         let status = match sol.status {
@@ -441,6 +455,8 @@ impl Relaxation {
             SolverStatus::AlmostPrimalInfeasible => QpStatus::PrimalInfeasible { almost: true },
             SolverStatus::DualInfeasible => QpStatus::DualInfeasible { almost: false },
             SolverStatus::AlmostDualInfeasible => QpStatus::DualInfeasible { almost: true },
+            // the callback stops for the time limit or the caller (the stopper) or for the cap
+            SolverStatus::CallbackTerminated if !self.stopper.is_stopped() => QpStatus::IterationCap,
             SolverStatus::CallbackTerminated | SolverStatus::MaxTime => QpStatus::Stopped,
             _ => QpStatus::Failed,
         };

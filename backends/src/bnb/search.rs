@@ -551,9 +551,10 @@ impl<'a> Search<'a> {
             st.unconfirmed_infeasible, st.rejected_almost, st.propagation_prunes
         ));
         self.notes.push(format!(
-            "relaxations: {} Clarabel solves ({} strong-branching), {} failed; {} solver build(s) across {} worker(s)",
+            "relaxations: {} Clarabel solves ({} strong-branching, {} of them stopped at their iteration cap), {} failed; {} solver build(s) across {} worker(s)",
             st.solves,
             st.strong,
+            st.capped,
             st.failed,
             builds,
             self.workers.len()

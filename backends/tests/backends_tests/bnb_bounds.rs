@@ -13,6 +13,22 @@ fn slack(v: f64) -> f64 {
     1e-7 * v.abs().max(1.0)
 }
 
+/// Node `code` of a binary tree over the integer columns `ints`: digit `k` of `code` in base 3
+/// leaves column `ints[k]` open (0), fixes it at 0 (1) or at 1 (2).
+fn node_box(code: usize, ints: &[usize], lb0: &[f64], ub0: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    let (mut lb, mut ub) = (lb0.to_vec(), ub0.to_vec());
+    let mut c = code;
+    for &j in ints {
+        match c % 3 {
+            0 => {}
+            1 => ub[j] = ub[j].min(0.0),
+            _ => lb[j] = lb[j].max(1.0),
+        }
+        c /= 3;
+    }
+    (lb, ub)
+}
+
 #[test]
 fn every_node_bound_is_below_the_subtree_optimum() {
     let mut nodes = 0usize;
@@ -27,16 +43,7 @@ fn every_node_bound_is_below_the_subtree_optimum() {
         let ints: Vec<usize> = (0..form.num_cols()).filter(|&j| form.columns[j].integer).collect();
         let total = 3usize.pow(ints.len() as u32);
         for code in 0..total {
-            let (mut lb, mut ub) = (lb0.clone(), ub0.clone());
-            let mut c = code;
-            for &j in &ints {
-                match c % 3 {
-                    0 => {}
-                    1 => ub[j] = ub[j].min(0.0),
-                    _ => lb[j] = lb[j].max(1.0),
-                }
-                c /= 3;
-            }
+            let (lb, ub) = node_box(code, &ints, &lb0, &ub0);
             let truth = if lb.iter().zip(&ub).any(|(l, u)| l > u) { None } else { enumerate_box(&form, &lb, &ub) };
             let r = relax.solve(&lb, &ub).unwrap();
             nodes += 1;
@@ -111,4 +118,43 @@ fn update_in_place_and_rebuild_give_the_same_bounds() {
     assert_eq!(a.builds(), 1);
     // a rebuild per solved node (nodes infeasible by propagation need no solve)
     assert!(solved > 0 && b.builds() >= solved, "{solved} solved, {} builds", b.builds());
+}
+
+#[test]
+fn solves_stopped_at_an_iteration_cap_still_give_valid_bounds() {
+    // strong branching ranks candidates by capped solves: their bounds must stay below the
+    // node's true optimum, only weaker
+    let (mut capped, mut finite) = (0usize, 0usize);
+    for seed in 0..15u64 {
+        let nb = 2 + (seed as usize % 3);
+        let inst = random_instance(2000 + seed, nb, 2, 0.1);
+        let Ok(lowered) = lower(&inst.model, &LowerOptions::default()) else { continue };
+        let form = lowered.form;
+        let mut relax = NodeRelaxation::new(&form).unwrap();
+        let (lb0, ub0) = relax.root_box();
+        let ints: Vec<usize> = (0..form.num_cols()).filter(|&j| form.columns[j].integer).collect();
+        for code in 0..3usize.pow(ints.len() as u32) {
+            let (lb, ub) = node_box(code, &ints, &lb0, &ub0);
+            if lb.iter().zip(&ub).any(|(l, u)| l > u) {
+                continue;
+            }
+            let Some(truth) = enumerate_box(&form, &lb, &ub) else { continue };
+            for cap in [1u32, 3, 6] {
+                relax.set_iteration_cap(Some(cap));
+                let r = relax.solve(&lb, &ub).unwrap();
+                assert!(r.iterations <= u64::from(cap) + 1, "seed {seed} node {code}: {} iterations", r.iterations);
+                match r.status {
+                    NodeStatus::Bounded { bound, .. } => {
+                        assert!(bound <= truth + slack(truth), "seed {seed} node {code} cap {cap}: {bound} > {truth}");
+                        finite += usize::from(bound.is_finite());
+                    }
+                    NodeStatus::Infeasible => panic!("seed {seed} node {code} cap {cap}: infeasible, optimum {truth}"),
+                    s => panic!("seed {seed} node {code} cap {cap}: {s:?}"),
+                }
+                capped += 1;
+            }
+            relax.set_iteration_cap(None);
+        }
+    }
+    assert!(capped > 300 && finite > 100, "{capped} capped solves, {finite} finite bounds");
 }
