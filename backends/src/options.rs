@@ -83,6 +83,10 @@ pub struct BnbSettings {
     /// Interior-point iterations at most per strong-branching child (`None`: solved to
     /// Clarabel's tolerances). Any iterate gives a valid bound, so a capped child only ranks
     /// the candidate by a weaker bound; node relaxations themselves are never capped.
+    /// `Some(0)` stops every child at Clarabel's starting point (the CLI's
+    /// `--strong-branching-iterations 0` means `None` instead). The cap is checked before
+    /// Clarabel's own termination test, so a child that would converge at exactly the cap is
+    /// reported as capped (its bound stays valid).
     pub strong_branching_iterations: Option<u32>,
     /// Run rounding + fixed-integer QP and diving heuristics.
     pub heuristics: bool,
