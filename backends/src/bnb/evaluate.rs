@@ -368,7 +368,7 @@ impl Worker {
         });
         if !outside && usable {
             self.stats.reduced_cost_fixings += tightening.changes.len() as u64;
-            let x = x.iter().zip(lb.iter().zip(ub.iter())).map(|(v, (l, u))| v.max(*l).min(*u)).collect();
+            let x = clip(&x, lb, ub);
             return Ok(Tightened::Kept { bound, x, usable, tightening });
         }
         let solved = self.solve_box(p, lb, ub)?;
@@ -384,7 +384,7 @@ impl Worker {
             }
             BoxResult::Stopped | BoxResult::Unbounded(_) => {
                 self.stats.failed += 1;
-                let x = x.iter().zip(lb.iter().zip(ub.iter())).map(|(v, (l, u))| v.max(*l).min(*u)).collect();
+                let x = clip(&x, lb, ub);
                 Tightened::Kept { bound, x, usable: false, tightening }
             }
         })
@@ -596,6 +596,11 @@ pub(crate) fn qp_box(p: &Problem, lb: &[f64], ub: &[f64]) -> (Vec<f64>, Vec<f64>
         qub[j] = ub[j];
     }
     (qlb, qub)
+}
+
+/// `x` clipped into the box `lb ≤ x ≤ ub`.
+fn clip(x: &[f64], lb: &[f64], ub: &[f64]) -> Vec<f64> {
+    x.iter().zip(lb.iter().zip(ub)).map(|(v, (l, u))| v.max(*l).min(*u)).collect()
 }
 
 fn mid(l: f64, u: f64) -> f64 {
