@@ -88,6 +88,12 @@ pub struct BnbSettings {
     /// Clarabel's own termination test, so a child that would converge at exactly the cap is
     /// reported as capped (its bound stays valid).
     pub strong_branching_iterations: Option<u32>,
+    /// Stop strong branching for the rest of the search once more than half of its children
+    /// (at least 16 of them) stopped at their iteration cap with no bound above their node's,
+    /// i.e. when capped children rank nothing. Pseudocosts then come from the nodes alone. On
+    /// the planner's scenes most capped children are like that (111 of 116 on the 2-finger
+    /// rotation); on MIPLIB's flugpl and egout none are, and strong branching stays on.
+    pub adaptive_strong_branching: bool,
     /// Run rounding + fixed-integer QP and diving heuristics.
     pub heuristics: bool,
     /// Tolerance on integrality.
@@ -117,6 +123,7 @@ impl Default for BnbSettings {
             node_selection: NodeSelection::default(),
             strong_branching_candidates: 8,
             strong_branching_iterations: Some(8),
+            adaptive_strong_branching: true,
             heuristics: true,
             integrality_tol: 1e-6,
             log_every_nodes: 100,

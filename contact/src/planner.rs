@@ -15,7 +15,7 @@ use crate::scene::Scene;
 use crate::solution::{Solution, Status};
 use crate::verdict::Verdict;
 use crate::verify::{verify, Report, Tolerances, VerifyError};
-use mico_backends::{BackendError, BackendKind, SolveOptions, SolveReport};
+use mico_backends::{BackendError, BackendKind, BnbSettings, SolveOptions, SolveReport};
 use mico_dsl::{lower, LowerError, LowerOptions, StandardForm};
 use thiserror::Error;
 
@@ -38,12 +38,24 @@ impl Default for PlanOptions {
     fn default() -> Self {
         PlanOptions {
             backend: BackendKind::compiled().first().copied().unwrap_or(BackendKind::Bnb),
-            solve: SolveOptions::default(),
+            solve: SolveOptions { bnb: planner_bnb_settings(), ..SolveOptions::default() },
             formulation: FormulationOptions::default(),
             lower: LowerOptions::default(),
             tolerances: Tolerances::default(),
         }
     }
+}
+
+/// The `bnb` settings the planner uses by default: the library's, without strong branching.
+///
+/// A contact model's node relaxation is a conic program of some 500 columns; a strong-branching
+/// child stopped at 8 interior-point iterations mostly bounds nothing above its node (111 of
+/// 116 children on the 2-finger rotation), and solved to the tolerances it costs more than it
+/// saves. With pseudocosts from the nodes alone the problem set's 9 decided scenes took 6.67 s
+/// in all against 8.31 s with strong branching stopped adaptively (medians of 5, interleaved;
+/// BENCHMARKS.md, "Strong branching on the planner").
+pub fn planner_bnb_settings() -> BnbSettings {
+    BnbSettings { strong_branching_candidates: 0, ..BnbSettings::default() }
 }
 
 /// Why planning failed to run (an infeasible scene is a result, not an error).

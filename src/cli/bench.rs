@@ -1,6 +1,6 @@
 //! `mico bench [--backends highs,bnb,race] [--scenes DIR] [--repeat N] [--time-limit S] [--csv OUT.csv]
 //! [--formulations body,paper] [--symmetry on,off,lex] [--disjunctions bigm,hull] [--print-bounds]
-//! [--reduced-costs on|off] [--strong-branching-iterations N]`:
+//! [--reduced-costs on|off] [--strong-branching-candidates N] [--strong-branching-iterations N]`:
 //! the main job. Solves every scene with every compiled backend, and with the race of them
 //! (`mico solve`'s default) when there are two (and every listed formulation,
 //! symmetry choice and disjunction lowering), then prints one table; with `--print-bounds`, each
@@ -10,13 +10,13 @@
 //! limit is not repeated: its time is the limit); the table shows the median time.
 
 use super::solve::{bounds_report, parse_symmetry, ModelArgs, Symmetry};
-use super::solver_args::{bnb_settings, check_output_path, default_strong_branching_iterations, time_limit};
+use super::solver_args::{check_output_path, time_limit, BnbArgs};
 use super::CliResult;
 use indicatif::{ProgressBar, ProgressStyle};
 use mico::backends::{BackendKind, SolveOptions};
 use mico::contact::exact::{plan_exact, ExactOptions};
 use mico::contact::formulation::TorqueForm;
-use mico::contact::planner::{plan, prepare, Plan, PlanOptions};
+use mico::contact::planner::{plan, planner_bnb_settings, prepare, Plan, PlanOptions};
 use mico::contact::verdict::Verdict;
 use mico::contact::Scene;
 use mico::dsl::{DisjunctionLowering, LowerOptions};
@@ -64,13 +64,9 @@ pub struct Args {
     /// Also write the table as CSV.
     #[arg(long)]
     csv: Option<PathBuf>,
-    /// `bnb`: reduced-cost tightening at every node, `on` or `off` (see `mico solve`).
-    #[arg(long, default_value = "on", value_parser = super::solve::parse_on_off, action = clap::ArgAction::Set)]
-    reduced_costs: bool,
-    /// `bnb`: interior-point iterations at most per strong-branching child (0: no cap; see
-    /// `mico solve`).
-    #[arg(long, default_value_t = default_strong_branching_iterations())]
-    strong_branching_iterations: u32,
+    /// The `bnb` settings (see `mico solve`).
+    #[command(flatten)]
+    bnb: BnbArgs,
 }
 
 /// The paper's problem set, shipped with the sources.
@@ -249,7 +245,7 @@ pub fn run(a: Args) -> CliResult {
                     backend,
                     solve: SolveOptions {
                         time_limit: time_limit(Some(a.time_limit))?,
-                        bnb: bnb_settings(a.reduced_costs, a.strong_branching_iterations),
+                        bnb: a.bnb.settings(planner_bnb_settings()),
                         ..SolveOptions::default()
                     },
                     formulation,
@@ -319,14 +315,7 @@ pub fn run(a: Args) -> CliResult {
         on_off(m.reach),
         on_off(m.torque_hull)
     );
-    println!(
-        "bnb: reduced-cost tightening {}, strong-branching iterations {}",
-        on_off(a.reduced_costs),
-        match a.strong_branching_iterations {
-            0 => "uncapped".to_string(),
-            k => format!("at most {k}"),
-        }
-    );
+    println!("{}", a.bnb.describe(planner_bnb_settings()));
     print!("{}", table(&rows, a.repeat, a.time_limit));
     if let Some(p) = &a.csv {
         std::fs::write(p, csv(&rows)).map_err(|e| format!("cannot write `{}`: {e}", p.display()))?;

@@ -247,7 +247,7 @@ fn create(path: &Path) -> Result<BufWriter<File>, String> {
 
 pub fn run(a: Args) -> CliResult {
     let backend = a.solver.backend()?;
-    let solve = a.solver.options()?;
+    let solve = a.solver.options(mico::contact::planner::planner_bnb_settings())?;
     check_outputs(&a)?;
     let defaults = ExactOptions::default();
     let tolerance = a.tolerance.unwrap_or(defaults.tolerance);

@@ -5,8 +5,8 @@ use mico::backends::{BackendError, BackendKind, BnbSettings, SolveOptions, Solve
 use std::error::Error;
 use std::time::Duration;
 
-/// `--backend`, `--time-limit`, `--gap`, `--threads`, `--verbose`, `--reduced-costs`,
-/// `--strong-branching-iterations`.
+/// `--backend`, `--time-limit`, `--gap`, `--threads`, `--verbose` and the `bnb` flags
+/// ([`BnbArgs`]).
 #[derive(clap::Args, Debug, Clone)]
 pub struct SolverArgs {
     /// Backend: `highs` or `bnb` (among those compiled in), or `race` (every compiled backend at once, each on its own thread; the first to decide wins and stops the others)
@@ -24,27 +24,65 @@ pub struct SolverArgs {
     /// Print the solver's log.
     #[arg(long)]
     pub verbose: bool,
+    /// The `bnb` settings.
+    #[command(flatten)]
+    pub bnb: BnbArgs,
+}
+
+/// `--reduced-costs`, `--strong-branching-candidates`, `--strong-branching-iterations`,
+/// `--adaptive-strong-branching`: the
+/// `bnb` settings a user can change from the command line (shared by `solve`, `mps` and
+/// `bench`).
+#[derive(clap::Args, Debug, Clone)]
+pub struct BnbArgs {
     /// `bnb`: narrow each node's integer columns by their reduced costs against the incumbent
     /// (`on` or `off`; the same optimum either way).
     #[arg(long, default_value = "on", value_parser = super::solve::parse_on_off, action = clap::ArgAction::Set)]
     pub reduced_costs: bool,
+    /// `bnb`: columns not yet in the pseudocosts that are strong-branched per node, most
+    /// fractional first (0: none, pseudocosts then come from the nodes alone) [default: 0 for a
+    /// scene, 8 for an MPS file]
+    #[arg(long)]
+    pub strong_branching_candidates: Option<usize>,
     /// `bnb`: interior-point iterations at most per strong-branching child solve (0: no cap,
     /// each child solved to Clarabel's tolerances).
-    #[arg(long, default_value_t = default_strong_branching_iterations())]
+    #[arg(long, default_value_t = BnbSettings::default().strong_branching_iterations.unwrap_or(0))]
     pub strong_branching_iterations: u32,
+    /// `bnb`: stop strong branching once most of its capped children bound nothing above
+    /// their node (`on` or `off`).
+    #[arg(long, default_value = "on", value_parser = super::solve::parse_on_off, action = clap::ArgAction::Set)]
+    pub adaptive_strong_branching: bool,
 }
 
-/// The library's default cap, as the flag's default (0 for none).
-pub fn default_strong_branching_iterations() -> u32 {
-    BnbSettings::default().strong_branching_iterations.unwrap_or(0)
-}
+impl BnbArgs {
+    /// The `bnb` settings these flags describe, `defaults`' for the rest (the planner's own for
+    /// a scene, the library's for an MPS file).
+    pub fn settings(&self, defaults: BnbSettings) -> BnbSettings {
+        BnbSettings {
+            reduced_cost_tightening: self.reduced_costs,
+            strong_branching_candidates: self
+                .strong_branching_candidates
+                .unwrap_or(defaults.strong_branching_candidates),
+            strong_branching_iterations: (self.strong_branching_iterations > 0)
+                .then_some(self.strong_branching_iterations),
+            adaptive_strong_branching: self.adaptive_strong_branching,
+            ..defaults
+        }
+    }
 
-/// The `bnb` settings of `--reduced-costs` and `--strong-branching-iterations`.
-pub fn bnb_settings(reduced_costs: bool, strong_branching_iterations: u32) -> BnbSettings {
-    BnbSettings {
-        reduced_cost_tightening: reduced_costs,
-        strong_branching_iterations: (strong_branching_iterations > 0).then_some(strong_branching_iterations),
-        ..BnbSettings::default()
+    /// One line for a bench's header, with `defaults` for what the flags leave unset.
+    pub fn describe(&self, defaults: BnbSettings) -> String {
+        let on_off = |b: bool| if b { "on" } else { "off" };
+        format!(
+            "bnb: reduced-cost tightening {}, strong branching on at most {} candidate(s) per node, {}, adaptive stop {}",
+            on_off(self.reduced_costs),
+            self.settings(defaults).strong_branching_candidates,
+            match self.strong_branching_iterations {
+                0 => "children uncapped".to_string(),
+                k => format!("children capped at {k} iterations"),
+            },
+            on_off(self.adaptive_strong_branching)
+        )
     }
 }
 
@@ -55,13 +93,13 @@ impl SolverArgs {
     }
 
     /// The solve options these flags describe, validated.
-    pub fn options(&self) -> Result<SolveOptions, Box<dyn Error>> {
+    pub fn options(&self, bnb_defaults: BnbSettings) -> Result<SolveOptions, Box<dyn Error>> {
         let opts = SolveOptions {
             time_limit: time_limit(self.time_limit)?,
             rel_gap: self.gap,
             threads: self.threads,
             verbose: self.verbose,
-            bnb: bnb_settings(self.reduced_costs, self.strong_branching_iterations),
+            bnb: self.bnb.settings(bnb_defaults),
             ..SolveOptions::default()
         };
         // the library's check, its messages in terms of these flags

@@ -409,33 +409,83 @@ fn reduced_costs_flag_reaches_bnb_and_verbose_prints_its_note() {
     assert!(err.contains("--reduced-costs"), "{err}");
 }
 
+/// The `relaxations:` and `strong branching stopped` notes of `mico solve --backend bnb
+/// --verbose` on a scene with these extra flags: (strong-branching solves, capped ones, the
+/// stop note).
+fn strong_branching_notes(scene: &str, flags: &[&str]) -> (u64, u64, Option<String>) {
+    let mut args = vec!["solve", scene, "--backend", "bnb", "--time-limit", "60", "--verbose"];
+    args.extend_from_slice(flags);
+    let o = mico(&args);
+    let stdout = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(o.status.success() && stdout.contains("status     optimal"), "{flags:?}: {stdout}");
+    let note = stdout.lines().find_map(|l| l.strip_prefix("note       relaxations: ")).expect("the note");
+    let number_before = |text: &str, marker: &str| -> u64 {
+        let (head, _) = text.split_once(marker).unwrap_or_else(|| panic!("{marker}: {note}"));
+        head.rsplit(" ")
+            .next()
+            .and_then(|w| w.trim_start_matches("(").parse().ok())
+            .unwrap_or_else(|| panic!("{marker}: {note}"))
+    };
+    let strong = number_before(note, " strong-branching,");
+    let capped = number_before(note, " of them stopped at their iteration cap");
+    let stop = stdout.lines().find_map(|l| l.strip_prefix("note       strong branching stopped ")).map(str::to_string);
+    (strong, capped, stop)
+}
+
 #[test]
 fn strong_branching_iterations_flag_caps_the_strong_branching_solves() {
     if !mico::backends::BackendKind::Bnb.is_compiled() {
         return;
     }
     let scene = root().join("contact/scenes/block_slide_1f.toml").display().to_string();
-    // the count of capped solves, from the `relaxations:` note
-    let capped = |cap: &str| -> u64 {
-        let o = mico(&[
-            "solve",
-            &scene,
-            "--backend",
-            "bnb",
-            "--time-limit",
-            "60",
-            "--verbose",
+    // strong branching is off by default on a scene, so it is asked for
+    let capped = |cap: &str| -> (u64, u64) {
+        let flags = [
+            "--strong-branching-candidates",
+            "8",
+            "--adaptive-strong-branching",
+            "off",
             "--strong-branching-iterations",
             cap,
-        ]);
-        let stdout = String::from_utf8_lossy(&o.stdout).into_owned();
-        assert!(o.status.success() && stdout.contains("status     optimal"), "{cap}: {stdout}");
-        let note = stdout.lines().find_map(|l| l.strip_prefix("note       relaxations: ")).expect("the note");
-        let (_, rest) = note.split_once("strong-branching, ").expect("strong-branching count");
-        rest.split(' ').next().and_then(|w| w.parse().ok()).unwrap_or_else(|| panic!("{note}"))
+        ];
+        let (strong, capped, _) = strong_branching_notes(&scene, &flags);
+        (strong, capped)
     };
-    assert!(capped("3") > 0, "a cap of 3 iterations stops some strong-branching solves");
-    assert_eq!(capped("0"), 0, "0 means no cap");
+    let (strong3, capped3) = capped("3");
+    assert!(strong3 > 0 && capped3 > 0, "a cap of 3 iterations stops children: {capped3} of {strong3}");
+    let (_, capped40) = capped("40");
+    assert!(capped40 < capped3, "a cap of 40 stops fewer children than 3 ({capped40} against {capped3})");
+    assert_eq!(capped("0").1, 0, "0 means no cap");
     let err = fails(&["solve", &scene, "--strong-branching-iterations", "many"]);
     assert!(err.contains("--strong-branching-iterations"), "{err}");
+}
+
+#[test]
+fn strong_branching_candidates_default_to_none_on_a_scene_and_stop_adaptively() {
+    if !mico::backends::BackendKind::Bnb.is_compiled() {
+        return;
+    }
+    let scene = root().join("contact/scenes/block_slide_1f.toml").display().to_string();
+    let (strong, _, stop) = strong_branching_notes(&scene, &[]);
+    assert_eq!((strong, stop), (0, None), "the planner's default has no strong branching");
+    // capped at 3 iterations, none of this scene's children bound anything above their node
+    let sb = ["--strong-branching-candidates", "8", "--strong-branching-iterations", "3"];
+    let (strong_on, _, stop) = strong_branching_notes(&scene, &sb);
+    assert!(strong_on > 0, "8 candidates strong-branch");
+    let stop = stop.expect("strong branching stops");
+    assert!(stop.starts_with("after "), "{stop}");
+    let off = [&sb[..], &["--adaptive-strong-branching", "off"]].concat();
+    let (strong_off, _, stop_off) = strong_branching_notes(&scene, &off);
+    assert!(stop_off.is_none() && strong_off > strong_on, "without the stop: {strong_off} against {strong_on}");
+    let err = fails(&["solve", &scene, "--strong-branching-candidates", "some"]);
+    assert!(err.contains("--strong-branching-candidates"), "{err}");
+    let err = fails(&["solve", &scene, "--adaptive-strong-branching", "yes"]);
+    assert!(err.contains("--adaptive-strong-branching"), "{err}");
+    // an MPS file keeps the library's default, strong branching on
+    let mps = root().join("tests/data/flugpl.mps").display().to_string();
+    let o = mico(&["mps", &mps, "--backend", "bnb", "--time-limit", "60", "--verbose"]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let note = stdout.lines().find_map(|l| l.strip_prefix("note       relaxations: ")).expect("the note");
+    assert!(!note.contains("(0 strong-branching"), "{note}");
+    assert!(!stdout.contains("strong branching stopped"), "flugpl's capped children all bound something: {stdout}");
 }

@@ -5,7 +5,9 @@
 //!   (`(child bound − parent bound) / distance`), learnt from every evaluated child. A column
 //!   not yet observed in both directions is *strong-branched* first (both children solved,
 //!   capped at [`crate::BnbSettings::strong_branching_candidates`] columns per node, most
-//!   fractional first), which initialises its pseudocosts and gives the children's bounds. The
+//!   fractional first), which initialises its pseudocosts and gives the children's bounds. A
+//!   child stopped at its iteration cap whose bound does not reach the node's records nothing
+//!   ([`ChildEval::Uninformative`]): a gain of 0 would mark the column observed. The
 //!   score is the product rule `max(Δ⁻, ε)·max(Δ⁺, ε)` of the estimated gains; a column with an
 //!   infeasible strong-branching child wins outright.
 //! - **SOS1 groups**: among exactly-one / at-most-one groups whose relaxation spreads weight over
@@ -100,6 +102,10 @@ pub(crate) enum ChildEval {
     Infeasible,
     /// A valid bound (possibly `−inf`).
     Bound(f64),
+    /// A valid bound from a solve stopped at its iteration cap that does not reach the node's
+    /// own: no evidence of the child's gain, so no pseudocost observation (a gain of 0 would
+    /// mark the column observed).
+    Uninformative(f64),
     /// Not evaluated (time limit).
     Unknown,
 }
@@ -338,6 +344,7 @@ pub(crate) fn choose(
                                 });
                             }
                         }
+                        ChildEval::Uninformative(b) => bounds[d] = b,
                         ChildEval::Unknown => stopped = true,
                     }
                 }
@@ -436,5 +443,33 @@ mod tests {
         assert_eq!(c.children[0].changes[0].col, 1);
         assert_eq!(c.observations.len(), 4);
         assert_eq!(c.children.iter().map(|ch| ch.bound).collect::<Vec<_>>(), vec![5.0, 5.0]);
+    }
+
+    #[test]
+    fn uninformative_children_record_no_pseudocost_but_keep_their_bound() {
+        let p = Problem::binaries_for_tests(2, vec![], vec![]);
+        let x = [0.5, 0.3];
+        let (lb, ub) = (p.lb.clone(), p.ub.clone());
+        let view = NodeView { p: &p, x: Some(&x), lb: &lb, ub: &ub, bound: 1.0, int_tol: 1e-6 };
+        // column 0's down child and both of column 1's stopped at their cap below the node
+        let mut f = |j: usize, _v: f64, up: bool| {
+            if j == 0 && up {
+                ChildEval::Bound(3.0)
+            } else {
+                ChildEval::Uninformative(1.0)
+            }
+        };
+        let c = choose(Branching::Pseudocost, &view, &Pseudocosts::new(2), 8, &mut f);
+        assert_eq!(c.observations, vec![Observation { col: 0, up: true, per_unit: 2.0 / 0.5 }]);
+        let mut pc = Pseudocosts::new(2);
+        for o in &c.observations {
+            pc.observe(o);
+        }
+        assert!(!pc.initialised(0) && !pc.initialised(1), "no column is observed both ways");
+        // the children still carry a valid bound: the measured one, or the node's
+        let chosen = c.children[0].changes[0].col;
+        let mut bounds: Vec<f64> = c.children.iter().map(|ch| ch.bound).collect();
+        bounds.sort_by(f64::total_cmp);
+        assert_eq!(bounds, if chosen == 0 { vec![1.0, 3.0] } else { vec![1.0, 1.0] });
     }
 }

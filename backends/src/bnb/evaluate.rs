@@ -76,6 +76,8 @@ pub(crate) struct Shared<'a> {
     pub incumbent: f64,
     /// Pseudocosts at the start of the batch.
     pub pc: &'a Pseudocosts,
+    /// Strong-branching candidates per node in this batch (0 once strong branching stopped).
+    pub strong_candidates: usize,
 }
 
 /// Which heuristics to run at a node.
@@ -143,6 +145,8 @@ pub(crate) struct EvalStats {
     pub failed: u64,
     /// Relaxation solves stopped at their iteration cap (strong branching's).
     pub capped: u64,
+    /// Capped strong-branching children whose bound did not reach their node's.
+    pub uninformative: u64,
     /// Nodes pruned by propagation.
     pub propagation_prunes: u64,
     /// Integer columns narrowed by their reduced costs (summed over nodes).
@@ -163,6 +167,7 @@ impl EvalStats {
         self.rejected_almost += o.rejected_almost;
         self.failed += o.failed;
         self.capped += o.capped;
+        self.uninformative += o.uninformative;
         self.propagation_prunes += o.propagation_prunes;
         self.reduced_cost_fixings += o.reduced_cost_fixings;
         self.reduced_cost_resolves += o.reduced_cost_resolves;
@@ -524,7 +529,7 @@ impl Worker {
         }
         let view_x = if usable { Some(&x[..]) } else { None };
         let view = NodeView { p, x: view_x, lb: &lb, ub: &ub, bound: node_bound, int_tol: sh.tol.int };
-        let cap = sh.settings.strong_branching_candidates;
+        let cap = sh.strong_candidates;
         let mut strong_stats = EvalStats::default();
         let choice = {
             let worker = &mut *self;
@@ -542,19 +547,26 @@ impl Worker {
                     return ChildEval::Infeasible;
                 }
                 strong_stats.strong += 1;
+                let capped_before = worker.stats.capped;
                 worker.relax.iteration_cap = sh.settings.strong_branching_iterations;
                 let solved = worker.propagate_and_solve(p, &mut clb, &mut cub, Some(&[col]));
                 worker.relax.iteration_cap = None;
+                let capped = worker.stats.capped > capped_before;
                 match solved {
                     Ok(BoxResult::Infeasible) => ChildEval::Infeasible,
                     Ok(BoxResult::Stopped) | Err(_) => ChildEval::Unknown,
                     Ok(BoxResult::Unbounded(_)) => ChildEval::Bound(node_bound),
+                    Ok(BoxResult::Bounded { bound, .. }) if capped && bound <= node_bound => {
+                        strong_stats.uninformative += 1;
+                        ChildEval::Uninformative(node_bound)
+                    }
                     Ok(BoxResult::Bounded { bound, .. }) => ChildEval::Bound(bound.max(node_bound)),
                 }
             };
             choose(sh.settings.branching, &view, sh.pc, cap, &mut strong)
         };
         self.stats.strong += strong_stats.strong;
+        self.stats.uninformative += strong_stats.uninformative;
         out.observations.extend(choice.observations);
         let children: Vec<ChildSpec> = choice.children;
         if children.is_empty() {

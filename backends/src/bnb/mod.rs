@@ -88,6 +88,14 @@
 //!   to the tolerances takes about 15 iterations. Over the decided scenes of the problem set
 //!   `bnb` took 12.7 s in all against 16.6 s uncapped (medians of 3, every scene faster or
 //!   equal, the same optima; BENCHMARKS.md, "Strong branching on capped solves").
+//! - **Strong branching stops when its capped children bound nothing**
+//!   ([`crate::BnbSettings::adaptive_strong_branching`]): a capped child whose bound does not
+//!   reach its node's records no pseudocost, and once more than half of at least 16 children
+//!   were like that, no node strong-branches again. On the planner's scenes that is most of
+//!   them (111 of 116 capped children on the 2-finger rotation); on flugpl and egout none, and
+//!   their trees do not change (73 and 1335 nodes). The planner goes further and turns strong
+//!   branching off (`mico_contact::planner::planner_bnb_settings`; BENCHMARKS.md, "Strong
+//!   branching on the planner").
 //! - **Node selection default: depth-first until an incumbent, then best-bound with plunging.**
 //!   On the same 15 instances plain best-bound is as fast (0.279 s against 0.278 s geometric
 //!   mean). On 5 harder instances stopped at 10 s the plunging search held the better

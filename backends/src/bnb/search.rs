@@ -42,9 +42,14 @@ macro_rules! shared {
             tol: $s.tol,
             incumbent: $s.incumbent.as_ref().map_or(f64::INFINITY, |c| c.value),
             pc: &$s.pc,
+            strong_candidates: $s.strong_candidates(),
         }
     };
 }
+
+/// Strong-branching children seen before [`Search::strong_candidates`] may stop strong
+/// branching: one node's children at the default of 8 candidates per node.
+const STRONG_BRANCHING_EVIDENCE: u64 = 16;
 
 /// How the loop ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -112,6 +117,8 @@ pub(crate) struct Search<'a> {
     exchange_seen: u64,
     /// Points adopted from the exchange, by publisher.
     adopted: BTreeMap<&'static str, u64>,
+    /// When strong branching stopped: nodes done, uninformative children, children.
+    strong_stopped: Option<(u64, u64, u64)>,
 }
 
 impl<'a> Search<'a> {
@@ -187,6 +194,7 @@ impl<'a> Search<'a> {
             exchange: None,
             exchange_seen: 0,
             adopted: BTreeMap::new(),
+            strong_stopped: None,
         })
     }
 
@@ -264,6 +272,29 @@ impl<'a> Search<'a> {
             open: self.tree.len() as u64,
             incumbent: self.inc_value(),
             bound: self.global_bound(),
+        }
+    }
+
+    /// Strong-branching candidates per node from here on (none once strong branching stopped).
+    fn strong_candidates(&self) -> usize {
+        if self.strong_stopped.is_some() {
+            0
+        } else {
+            self.opts.bnb.strong_branching_candidates
+        }
+    }
+
+    /// Stops strong branching for the rest of the search once more than half of at least
+    /// [`STRONG_BRANCHING_EVIDENCE`] children stopped at their iteration cap with no bound above
+    /// their node's ([`crate::BnbSettings::adaptive_strong_branching`]).
+    fn review_strong_branching(&mut self) {
+        let st = &self.stats;
+        if self.strong_stopped.is_none()
+            && self.opts.bnb.adaptive_strong_branching
+            && st.uninformative >= STRONG_BRANCHING_EVIDENCE
+            && 2 * st.uninformative > st.strong
+        {
+            self.strong_stopped = Some((self.nodes, st.uninformative, st.strong));
         }
     }
 
@@ -402,6 +433,7 @@ impl<'a> Search<'a> {
             return;
         }
         self.nodes += 1;
+        self.review_strong_branching();
         // the part reduced-cost tightening cut away is closed by its bound
         self.close(out.excluded);
         for o in &out.observations {
@@ -551,14 +583,20 @@ impl<'a> Search<'a> {
             st.unconfirmed_infeasible, st.rejected_almost, st.propagation_prunes
         ));
         self.notes.push(format!(
-            "relaxations: {} Clarabel solves ({} strong-branching, {} of them stopped at their iteration cap), {} failed; {} solver build(s) across {} worker(s)",
+            "relaxations: {} Clarabel solves ({} strong-branching, {} of them stopped at their iteration cap, {} of those with a bound not above their node's and no pseudocost recorded), {} failed; {} solver build(s) across {} worker(s)",
             st.solves,
             st.strong,
             st.capped,
+            st.uninformative,
             st.failed,
             builds,
             self.workers.len()
         ));
+        if let Some((nodes, uninformative, strong)) = self.strong_stopped {
+            self.notes.push(format!(
+                "strong branching stopped after {nodes} node(s): {uninformative} of its {strong} children had stopped at their iteration cap with no bound above their node's"
+            ));
+        }
         if self.opts.bnb.reduced_cost_tightening {
             self.notes.push(format!(
                 "reduced-cost tightening: {} integer column bound(s) narrowed against the incumbent, {} relaxation(s) solved again for it",
@@ -580,6 +618,83 @@ impl<'a> Search<'a> {
             nodes: self.nodes,
             stats: self.stats,
             notes: std::mem::take(&mut self.notes),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mico_dsl::{lower, LowerOptions, Model, VarSpec};
+
+    /// `min x`, `x ∈ {0, …, 10}`: the search only needs a problem to exist.
+    fn problem() -> Problem {
+        let mut m = Model::new("one");
+        let x = m.add_var(VarSpec::integer(0.0, 10.0).named("x")).unwrap();
+        m.minimize(x).unwrap();
+        Problem::from_form(&lower(&m, &LowerOptions::default()).unwrap().form, 1e-6).unwrap()
+    }
+
+    fn outcome(node: Node, verdict: Verdict, excluded: f64) -> Outcome {
+        Outcome {
+            node,
+            verdict,
+            candidates: Vec::new(),
+            observations: Vec::new(),
+            stats: EvalStats::default(),
+            excluded,
+        }
+    }
+
+    /// What reduced-cost tightening cut away is not infeasible, only not improving on the
+    /// incumbent: its bound must stay in the global bound, whatever becomes of the node.
+    #[test]
+    fn the_part_cut_by_reduced_costs_stays_in_the_global_bound() {
+        let p = problem();
+        let opts = SolveOptions::default();
+        for verdict in [Verdict::Closed { unresolved: false }, Verdict::Infeasible] {
+            let mut s =
+                Search::new(&p, &opts, p.lb.clone(), p.ub.clone(), Instant::now(), 1.0, RelaxationMode::default())
+                    .unwrap();
+            let mut root = s.tree.pop_batch(1).remove(0);
+            root.bound = 7.0;
+            s.process(outcome(root, verdict, 4.0));
+            assert!(s.tree.is_empty());
+            assert_eq!(s.global_bound(), 4.0);
+        }
+        // nothing cut away: the closed node's own bound
+        let mut s =
+            Search::new(&p, &opts, p.lb.clone(), p.ub.clone(), Instant::now(), 1.0, RelaxationMode::default()).unwrap();
+        let mut root = s.tree.pop_batch(1).remove(0);
+        root.bound = 7.0;
+        s.process(outcome(root, Verdict::Closed { unresolved: false }, f64::INFINITY));
+        assert_eq!(s.global_bound(), 7.0);
+    }
+
+    /// Strong branching stops once more than half of at least 16 children bounded nothing above
+    /// their node, and only with the setting on.
+    #[test]
+    fn strong_branching_stops_when_most_capped_children_bound_nothing() {
+        let p = problem();
+        let on = SolveOptions::default();
+        let off = SolveOptions {
+            bnb: crate::BnbSettings { adaptive_strong_branching: false, ..crate::BnbSettings::default() },
+            ..SolveOptions::default()
+        };
+        let cases = [(&on, 16, 31, true), (&on, 15, 16, false), (&on, 16, 32, false), (&off, 40, 40, false)];
+        for (opts, uninformative, strong, stops) in cases {
+            let mut s =
+                Search::new(&p, opts, p.lb.clone(), p.ub.clone(), Instant::now(), 1.0, RelaxationMode::default())
+                    .unwrap();
+            assert_eq!(s.strong_candidates(), 8);
+            s.stats.uninformative = uninformative;
+            s.stats.strong = strong;
+            s.review_strong_branching();
+            assert_eq!(s.strong_candidates(), if stops { 0 } else { 8 }, "{uninformative} of {strong}");
+            // once stopped, it stays stopped
+            s.stats.strong += 1000;
+            s.review_strong_branching();
+            assert_eq!(s.strong_candidates(), if stops { 0 } else { 8 });
         }
     }
 }
