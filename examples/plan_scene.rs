@@ -23,7 +23,8 @@ fn run() -> Result<(), Box<dyn Error>> {
     let scene = Scene::load(path)?;
     let opts = PlanOptions {
         backend,
-        solve: SolveOptions { time_limit: Some(Duration::from_secs_f64(limit)), ..SolveOptions::default() },
+        // the planner's own solver defaults (no strong branching in `bnb`), as `mico solve`
+        solve: SolveOptions { time_limit: Some(Duration::from_secs_f64(limit)), ..PlanOptions::default().solve },
         ..PlanOptions::default()
     };
     if args.get(4).is_some_and(|a| a == "exact") {

@@ -88,11 +88,14 @@ pub struct BnbSettings {
     /// Clarabel's own termination test, so a child that would converge at exactly the cap is
     /// reported as capped (its bound stays valid).
     pub strong_branching_iterations: Option<u32>,
-    /// Stop strong branching for the rest of the search once more than half of its children
-    /// (at least 16 of them) stopped at their iteration cap with no bound above their node's,
-    /// i.e. when capped children rank nothing. Pseudocosts then come from the nodes alone. On
-    /// the planner's scenes most capped children are like that (111 of 116 on the 2-finger
-    /// rotation); on MIPLIB's flugpl and egout none are, and strong branching stays on.
+    /// Stop strong branching for the rest of the search once at least 16 of its children
+    /// stopped at their iteration cap with no bound above their node's and they are more than
+    /// half of all its children, i.e. when capped children rank nothing. Pseudocosts then come
+    /// from the nodes alone. Such children never record a pseudocost, whatever this setting: with
+    /// it off, their columns are strong-branched again at later nodes. On the planner's scenes
+    /// most capped children are like that (111 of 116 on the 2-finger rotation); on MIPLIB's
+    /// flugpl and egout none are, and strong branching stays on; on bell5 it stops after 3
+    /// nodes, and 30 s end at gap 6.5e-5 against 2.0e-3 without the stop (BENCHMARKS.md).
     pub adaptive_strong_branching: bool,
     /// Run rounding + fixed-integer QP and diving heuristics.
     pub heuristics: bool,

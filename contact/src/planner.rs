@@ -24,7 +24,10 @@ use thiserror::Error;
 pub struct PlanOptions {
     /// Which backend solves the model.
     pub backend: BackendKind,
-    /// Solver options (limits, gaps, threads).
+    /// Solver options (limits, gaps, threads). The default carries the planner's own `bnb`
+    /// settings ([`planner_bnb_settings`]): to change one field, start from
+    /// `PlanOptions::default().solve`, since `..SolveOptions::default()` brings back the
+    /// library's.
     pub solve: SolveOptions,
     /// Formulation options (torque form, cost terms, pieces).
     pub formulation: FormulationOptions,

@@ -30,59 +30,68 @@ pub struct SolverArgs {
 }
 
 /// `--reduced-costs`, `--strong-branching-candidates`, `--strong-branching-iterations`,
-/// `--adaptive-strong-branching`: the
-/// `bnb` settings a user can change from the command line (shared by `solve`, `mps` and
-/// `bench`).
+/// `--adaptive-strong-branching`: the `bnb` settings a user can change from the command line
+/// (shared by `solve`, `mps` and `bench`). A flag left out keeps the default of the context:
+/// the planner's ([`mico::contact::planner::planner_bnb_settings`]) for a scene, the library's
+/// for an MPS file.
 #[derive(clap::Args, Debug, Clone)]
 pub struct BnbArgs {
     /// `bnb`: narrow each node's integer columns by their reduced costs against the incumbent
-    /// (`on` or `off`; the same optimum either way).
-    #[arg(long, default_value = "on", value_parser = super::solve::parse_on_off, action = clap::ArgAction::Set)]
-    pub reduced_costs: bool,
+    /// (`on` or `off`; the same optimum either way) [default: on]
+    #[arg(long, value_parser = super::solve::parse_on_off, action = clap::ArgAction::Set)]
+    pub reduced_costs: Option<bool>,
     /// `bnb`: columns not yet in the pseudocosts that are strong-branched per node, most
     /// fractional first (0: none, pseudocosts then come from the nodes alone) [default: 0 for a
     /// scene, 8 for an MPS file]
     #[arg(long)]
     pub strong_branching_candidates: Option<usize>,
     /// `bnb`: interior-point iterations at most per strong-branching child solve (0: no cap,
-    /// each child solved to Clarabel's tolerances).
-    #[arg(long, default_value_t = BnbSettings::default().strong_branching_iterations.unwrap_or(0))]
-    pub strong_branching_iterations: u32,
-    /// `bnb`: stop strong branching once most of its capped children bound nothing above
-    /// their node (`on` or `off`).
-    #[arg(long, default_value = "on", value_parser = super::solve::parse_on_off, action = clap::ArgAction::Set)]
-    pub adaptive_strong_branching: bool,
+    /// each child solved to Clarabel's tolerances) [default: 8]
+    #[arg(long)]
+    pub strong_branching_iterations: Option<u32>,
+    /// `bnb`: stop strong branching once most of its capped children bound nothing above their
+    /// node (`on` or `off`; with `off` their columns are strong-branched again) [default: on]
+    #[arg(long, value_parser = super::solve::parse_on_off, action = clap::ArgAction::Set)]
+    pub adaptive_strong_branching: Option<bool>,
 }
 
 impl BnbArgs {
-    /// The `bnb` settings these flags describe, `defaults`' for the rest (the planner's own for
-    /// a scene, the library's for an MPS file).
+    /// The `bnb` settings these flags describe, `defaults`' where a flag is left out (the
+    /// planner's own for a scene, the library's for an MPS file).
     pub fn settings(&self, defaults: BnbSettings) -> BnbSettings {
         BnbSettings {
-            reduced_cost_tightening: self.reduced_costs,
+            reduced_cost_tightening: self.reduced_costs.unwrap_or(defaults.reduced_cost_tightening),
             strong_branching_candidates: self
                 .strong_branching_candidates
                 .unwrap_or(defaults.strong_branching_candidates),
-            strong_branching_iterations: (self.strong_branching_iterations > 0)
-                .then_some(self.strong_branching_iterations),
-            adaptive_strong_branching: self.adaptive_strong_branching,
+            strong_branching_iterations: match self.strong_branching_iterations {
+                None => defaults.strong_branching_iterations,
+                Some(0) => None,
+                Some(k) => Some(k),
+            },
+            adaptive_strong_branching: self.adaptive_strong_branching.unwrap_or(defaults.adaptive_strong_branching),
             ..defaults
         }
     }
 
-    /// One line for a bench's header, with `defaults` for what the flags leave unset.
+    /// One line for a bench's header: the settings with `defaults` where a flag is left out.
     pub fn describe(&self, defaults: BnbSettings) -> String {
+        let s = self.settings(defaults);
         let on_off = |b: bool| if b { "on" } else { "off" };
-        format!(
-            "bnb: reduced-cost tightening {}, strong branching on at most {} candidate(s) per node, {}, adaptive stop {}",
-            on_off(self.reduced_costs),
-            self.settings(defaults).strong_branching_candidates,
-            match self.strong_branching_iterations {
-                0 => "children uncapped".to_string(),
-                k => format!("children capped at {k} iterations"),
-            },
-            on_off(self.adaptive_strong_branching)
-        )
+        let strong = if s.strong_branching_candidates == 0 {
+            "no strong branching".to_string()
+        } else {
+            format!(
+                "strong branching on at most {} candidate(s) per node, {}, adaptive stop {}",
+                s.strong_branching_candidates,
+                match s.strong_branching_iterations {
+                    None => "children uncapped".to_string(),
+                    Some(k) => format!("children capped at {k} iterations"),
+                },
+                on_off(s.adaptive_strong_branching)
+            )
+        };
+        format!("bnb: reduced-cost tightening {}, {strong}", on_off(s.reduced_cost_tightening))
     }
 }
 

@@ -402,7 +402,7 @@ fn reduced_costs_flag_reaches_bnb_and_verbose_prints_its_note() {
     let scene = root().join("contact/scenes/block_lift_1f.toml").display().to_string();
     let o = mico(&["bench", "--only", "block_lift_1f", "--repeat", "1", "--backends", "bnb", "--reduced-costs", "off"]);
     let table = String::from_utf8_lossy(&o.stdout);
-    assert!(o.status.success() && table.contains("bnb: reduced-cost tightening off"), "{table}");
+    assert!(o.status.success() && table.contains("bnb: reduced-cost tightening off, no strong branching"), "{table}");
     let err = fails(&["bench", "--only", "block_lift_1f", "--reduced-costs", "maybe"]);
     assert!(err.contains("--reduced-costs"), "{err}");
     let err = fails(&["solve", &scene, "--reduced-costs", "1"]);
@@ -473,7 +473,9 @@ fn strong_branching_candidates_default_to_none_on_a_scene_and_stop_adaptively() 
     let (strong_on, _, stop) = strong_branching_notes(&scene, &sb);
     assert!(strong_on > 0, "8 candidates strong-branch");
     let stop = stop.expect("strong branching stops");
-    assert!(stop.starts_with("after "), "{stop}");
+    // "after N node(s): U of its S children had stopped ..."
+    let counts: Vec<u64> = stop.split([' ', ':']).filter_map(|w| w.parse().ok()).collect();
+    assert!(stop.starts_with("after ") && counts.len() == 3 && counts[1] == counts[2], "{stop}");
     let off = [&sb[..], &["--adaptive-strong-branching", "off"]].concat();
     let (strong_off, _, stop_off) = strong_branching_notes(&scene, &off);
     assert!(stop_off.is_none() && strong_off > strong_on, "without the stop: {strong_off} against {strong_on}");
@@ -485,6 +487,7 @@ fn strong_branching_candidates_default_to_none_on_a_scene_and_stop_adaptively() 
     let mps = root().join("tests/data/flugpl.mps").display().to_string();
     let o = mico(&["mps", &mps, "--backend", "bnb", "--time-limit", "60", "--verbose"]);
     let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success() && stdout.contains("status     optimal"), "{stdout}");
     let note = stdout.lines().find_map(|l| l.strip_prefix("note       relaxations: ")).expect("the note");
     assert!(!note.contains("(0 strong-branching"), "{note}");
     assert!(!stdout.contains("strong branching stopped"), "flugpl's capped children all bound something: {stdout}");

@@ -467,9 +467,10 @@ mod tests {
         }
         assert!(!pc.initialised(0) && !pc.initialised(1), "no column is observed both ways");
         // the children still carry a valid bound: the measured one, or the node's
-        let chosen = c.children[0].changes[0].col;
+        // column 0 has the one measured gain, so it is chosen
+        assert_eq!(c.children[0].changes[0].col, 0);
         let mut bounds: Vec<f64> = c.children.iter().map(|ch| ch.bound).collect();
         bounds.sort_by(f64::total_cmp);
-        assert_eq!(bounds, if chosen == 0 { vec![1.0, 3.0] } else { vec![1.0, 1.0] });
+        assert_eq!(bounds, vec![1.0, 3.0]);
     }
 }

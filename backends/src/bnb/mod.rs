@@ -90,8 +90,8 @@
 //!   equal, the same optima; BENCHMARKS.md, "Strong branching on capped solves").
 //! - **Strong branching stops when its capped children bound nothing**
 //!   ([`crate::BnbSettings::adaptive_strong_branching`]): a capped child whose bound does not
-//!   reach its node's records no pseudocost, and once more than half of at least 16 children
-//!   were like that, no node strong-branches again. On the planner's scenes that is most of
+//!   reach its node's records no pseudocost, and once at least 16 children were like that and
+//!   they are more than half of all strong-branching children, no node strong-branches again. On the planner's scenes that is most of
 //!   them (111 of 116 capped children on the 2-finger rotation); on flugpl and egout none, and
 //!   their trees do not change (73 and 1335 nodes). The planner goes further and turns strong
 //!   branching off (`mico_contact::planner::planner_bnb_settings`; BENCHMARKS.md, "Strong

@@ -47,8 +47,9 @@ macro_rules! shared {
     };
 }
 
-/// Strong-branching children seen before [`Search::strong_candidates`] may stop strong
-/// branching: one node's children at the default of 8 candidates per node.
+/// Uninformative strong-branching children (capped, no bound above their node's) needed before
+/// [`Search::review_strong_branching`] may stop strong branching: one node's children at the
+/// default of 8 candidates per node.
 const STRONG_BRANCHING_EVIDENCE: u64 = 16;
 
 /// How the loop ended.
@@ -284,9 +285,10 @@ impl<'a> Search<'a> {
         }
     }
 
-    /// Stops strong branching for the rest of the search once more than half of at least
+    /// Stops strong branching for the rest of the search once at least
     /// [`STRONG_BRANCHING_EVIDENCE`] children stopped at their iteration cap with no bound above
-    /// their node's ([`crate::BnbSettings::adaptive_strong_branching`]).
+    /// their node's and they are more than half of all strong-branching children
+    /// ([`crate::BnbSettings::adaptive_strong_branching`]). Reviewed after every node.
     fn review_strong_branching(&mut self) {
         let st = &self.stats;
         if self.strong_stopped.is_none()

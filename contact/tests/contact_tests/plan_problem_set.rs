@@ -43,7 +43,8 @@ fn solve(name: &str, backend: BackendKind) -> Plan {
     let scene = load(name);
     let opts = PlanOptions {
         backend,
-        solve: SolveOptions { time_limit: Some(TIME_LIMIT), ..SolveOptions::default() },
+        // the planner's defaults, as `mico solve` uses them
+        solve: SolveOptions { time_limit: Some(TIME_LIMIT), ..PlanOptions::default().solve },
         ..PlanOptions::default()
     };
     plan(&scene, &opts).unwrap_or_else(|e| panic!("{name} on {backend}: {e}"))
