@@ -17,7 +17,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use mico::backends::{BackendKind, SolveOptions};
 use mico::contact::exact::{plan_exact, ExactOptions};
 use mico::contact::formulation::TorqueForm;
-use mico::contact::planner::{plan, planner_bnb_settings, prepare, Plan, PlanOptions};
+use mico::contact::planner::{plan, prepare, Plan, PlanOptions};
 use mico::contact::verdict::Verdict;
 use mico::contact::Scene;
 use mico::dsl::{DisjunctionLowering, LowerOptions};
@@ -246,8 +246,8 @@ pub fn run(a: Args) -> CliResult {
                     backend,
                     solve: SolveOptions {
                         time_limit: time_limit(Some(a.time_limit))?,
-                        bnb: a.bnb.settings(planner_bnb_settings()),
-                        ..SolveOptions::default()
+                        bnb: a.bnb.settings(PlanOptions::default().solve.bnb),
+                        ..PlanOptions::default().solve
                     },
                     formulation,
                     ..PlanOptions::default()
@@ -316,7 +316,7 @@ pub fn run(a: Args) -> CliResult {
         on_off(m.reach),
         on_off(m.torque_hull)
     );
-    println!("{}", a.bnb.describe(planner_bnb_settings()));
+    println!("{}", a.bnb.describe(PlanOptions::default().solve.bnb));
     print!("{}", table(&rows, a.repeat, a.time_limit));
     if let Some(p) = &a.csv {
         std::fs::write(p, csv(&rows)).map_err(|e| format!("cannot write `{}`: {e}", p.display()))?;

@@ -22,7 +22,7 @@ pub struct Args {
 
 pub fn run(a: Args) -> CliResult {
     let kind = a.solver.backend()?;
-    let opts = a.solver.options(mico::backends::BnbSettings::default())?;
+    let opts = a.solver.options(mico::backends::SolveOptions::default())?;
     if let Some(p) = &a.json {
         check_output_path("--json", p)?;
     }

@@ -247,7 +247,7 @@ fn create(path: &Path) -> Result<BufWriter<File>, String> {
 
 pub fn run(a: Args) -> CliResult {
     let backend = a.solver.backend()?;
-    let solve = a.solver.options(mico::contact::planner::planner_bnb_settings())?;
+    let solve = a.solver.options(PlanOptions::default().solve)?;
     check_outputs(&a)?;
     let defaults = ExactOptions::default();
     let tolerance = a.tolerance.unwrap_or(defaults.tolerance);

@@ -32,8 +32,8 @@ pub struct SolverArgs {
 /// `--reduced-costs`, `--strong-branching-candidates`, `--strong-branching-iterations`,
 /// `--adaptive-strong-branching`: the `bnb` settings a user can change from the command line
 /// (shared by `solve`, `mps` and `bench`). A flag left out keeps the default of the context:
-/// the planner's ([`mico::contact::planner::planner_bnb_settings`]) for a scene, the library's
-/// for an MPS file.
+/// the planner's (`PlanOptions::default().solve.bnb`, i.e.
+/// [`mico::contact::planner::planner_bnb_settings`]) for a scene, the library's for an MPS file.
 #[derive(clap::Args, Debug, Clone)]
 pub struct BnbArgs {
     /// `bnb`: narrow each node's integer columns by their reduced costs against the incumbent
@@ -101,15 +101,17 @@ impl SolverArgs {
         Ok(self.backend.parse()?)
     }
 
-    /// The solve options these flags describe, validated.
-    pub fn options(&self, bnb_defaults: BnbSettings) -> Result<SolveOptions, Box<dyn Error>> {
+    /// The solve options these flags describe, validated; `defaults`' where a flag has no say
+    /// (the planner's own, `PlanOptions::default().solve`, for a scene; the library's for an MPS
+    /// file).
+    pub fn options(&self, defaults: SolveOptions) -> Result<SolveOptions, Box<dyn Error>> {
         let opts = SolveOptions {
             time_limit: time_limit(self.time_limit)?,
             rel_gap: self.gap,
             threads: self.threads,
             verbose: self.verbose,
-            bnb: self.bnb.settings(bnb_defaults),
-            ..SolveOptions::default()
+            bnb: self.bnb.settings(defaults.bnb.clone()),
+            ..defaults
         };
         // the library's check, its messages in terms of these flags
         opts.validate().map_err(|e| -> Box<dyn Error> {

@@ -2,9 +2,8 @@
 //!
 //! A node's bound ([`super::bound::dual_bound`]) is `β = C + Σ_j min(r_j l_j, r_j u_j)` over the
 //! node's box, and every feasible point `x` of the box has `f(x) ≥ C + Σ_j r_j x_j`. For one
-//! column with
-//! `r_j > 0` every other term is at least its minimum, so every feasible point (rows, cones and
-//! box) has
+//! column with `r_j > 0` every other term is at least its minimum, so every feasible point
+//! (rows, cones and box) has
 //!
 //! ```text
 //! f(x) ≥ β + r_j (x_j − l_j)        (and β + |r_j| (u_j − x_j) when r_j < 0).
