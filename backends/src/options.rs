@@ -113,6 +113,14 @@ pub struct BnbSettings {
     /// level, the level's decisions fixed by propagation in between (see the backend's
     /// documentation). Off, the root runs rounding and the fractional dive only.
     pub level_dive: bool,
+    /// Run the root's fractional dive also when the level dive found a point. Off (the default),
+    /// it runs only when the level dive found none: on the planner's scenes the fractional dive
+    /// took 24–68% of the search's time, and after a level dive's point it did not
+    /// pay. The 2-finger rotation takes 0.76 s without it against 1.49 s with it (the same
+    /// tree); on the tool slide it improves the level dive's point, yet the search is faster
+    /// without it (0.77 s against 1.35 s; BENCHMARKS.md). Dives deeper in the tree are not
+    /// affected.
+    pub dive_after_level_dive: bool,
     /// Narrow each node's open integer columns by their reduced costs against the incumbent
     /// (the reduced-cost fixing of MILP solvers, from the node's Lagrangian bound; see the
     /// backend's documentation): the same optimum, fewer nodes.
@@ -133,6 +141,7 @@ impl Default for BnbSettings {
             log_every_seconds: 1.0,
             perspective: true,
             level_dive: true,
+            dive_after_level_dive: false,
             reduced_cost_tightening: true,
         }
     }

@@ -30,7 +30,7 @@ pub struct SolverArgs {
 }
 
 /// `--reduced-costs`, `--strong-branching-candidates`, `--strong-branching-iterations`,
-/// `--adaptive-strong-branching`: the `bnb` settings a user can change from the command line
+/// `--adaptive-strong-branching`, `--dive-after-level-dive`: the `bnb` settings a user can change from the command line
 /// (shared by `solve`, `mps` and `bench`). A flag left out keeps the default of the context:
 /// the planner's (`PlanOptions::default().solve.bnb`, i.e.
 /// [`mico::contact::planner::planner_bnb_settings`]) for a scene, the library's for an MPS file.
@@ -53,6 +53,10 @@ pub struct BnbArgs {
     /// node (`on` or `off`; with `off` their columns are strong-branched again) [default: on]
     #[arg(long, value_parser = super::solve::parse_on_off, action = clap::ArgAction::Set)]
     pub adaptive_strong_branching: Option<bool>,
+    /// `bnb`: run the root's fractional dive also when the level dive found a point (`on` or
+    /// `off`; with `off` it runs only when the level dive found none) [default: off]
+    #[arg(long, value_parser = super::solve::parse_on_off, action = clap::ArgAction::Set)]
+    pub dive_after_level_dive: Option<bool>,
 }
 
 impl BnbArgs {
@@ -70,6 +74,7 @@ impl BnbArgs {
                 Some(k) => Some(k),
             },
             adaptive_strong_branching: self.adaptive_strong_branching.unwrap_or(defaults.adaptive_strong_branching),
+            dive_after_level_dive: self.dive_after_level_dive.unwrap_or(defaults.dive_after_level_dive),
             ..defaults
         }
     }
@@ -91,7 +96,11 @@ impl BnbArgs {
                 on_off(s.adaptive_strong_branching)
             )
         };
-        format!("bnb: reduced-cost tightening {}, {strong}", on_off(s.reduced_cost_tightening))
+        format!(
+            "bnb: reduced-cost tightening {}, {strong}, root dive after a level dive's point {}",
+            on_off(s.reduced_cost_tightening),
+            on_off(s.dive_after_level_dive)
+        )
     }
 }
 

@@ -402,11 +402,61 @@ fn reduced_costs_flag_reaches_bnb_and_verbose_prints_its_note() {
     let scene = root().join("contact/scenes/block_lift_1f.toml").display().to_string();
     let o = mico(&["bench", "--only", "block_lift_1f", "--repeat", "1", "--backends", "bnb", "--reduced-costs", "off"]);
     let table = String::from_utf8_lossy(&o.stdout);
-    assert!(o.status.success() && table.contains("bnb: reduced-cost tightening off, no strong branching"), "{table}");
+    assert!(
+        o.status.success()
+            && table.contains(
+                "bnb: reduced-cost tightening off, no strong branching, root dive after a level dive's point off"
+            ),
+        "{table}"
+    );
     let err = fails(&["bench", "--only", "block_lift_1f", "--reduced-costs", "maybe"]);
     assert!(err.contains("--reduced-costs"), "{err}");
     let err = fails(&["solve", &scene, "--reduced-costs", "1"]);
     assert!(err.contains("--reduced-costs"), "{err}");
+}
+
+#[test]
+fn the_root_dive_runs_after_a_level_dive_point_only_when_asked() {
+    if !mico::backends::BackendKind::Bnb.is_compiled() {
+        return;
+    }
+    // the curved push: the level dive finds the plan at the root
+    let scene = root().join("contact/scenes/transverse_push_curve_1f.toml").display().to_string();
+    let run = |flag: Option<&str>| -> (String, u64, bool) {
+        let mut args = vec!["solve", &scene, "--backend", "bnb", "--time-limit", "60", "--verbose"];
+        if let Some(f) = flag {
+            args.extend_from_slice(&["--dive-after-level-dive", f]);
+        }
+        let o = mico(&args);
+        let stdout = String::from_utf8_lossy(&o.stdout).into_owned();
+        assert!(o.status.success() && stdout.contains("status     optimal"), "{flag:?}: {stdout}");
+        let found_by = stdout.lines().find_map(|l| l.strip_prefix("note       incumbents found by: ")).unwrap_or("");
+        assert!(found_by.contains("level dive"), "{flag:?}: the level dive finds a point: {stdout}");
+        let objective = stdout.lines().find_map(|l| l.strip_prefix("objective  ")).expect("objective").to_string();
+        let solves = stdout
+            .lines()
+            .find_map(|l| l.strip_prefix("note       relaxations: "))
+            .and_then(|n| n.split(' ').next())
+            .and_then(|w| w.parse().ok())
+            .expect("the relaxations note");
+        (objective, solves, stdout.contains("note       root heuristics: the fractional dive did not run"))
+    };
+    let (default_obj, default_solves, default_skipped) = run(None);
+    let (off_obj, off_solves, off_skipped) = run(Some("off"));
+    let (on_obj, on_solves, on_skipped) = run(Some("on"));
+    assert!(default_skipped && off_skipped && !on_skipped, "the note says when the dive did not run");
+    assert_eq!((default_obj.as_str(), default_solves), (off_obj.as_str(), off_solves), "off is the default");
+    assert_eq!(off_obj, on_obj, "the same optimum");
+    assert!(off_solves < on_solves, "the dive's relaxations are saved: {off_solves} against {on_solves}");
+    // where the level dive's point closes the root (the 2-finger block lift, 1 node), no dive
+    // would have run either way, and the note does not say one was skipped
+    let lift = root().join("contact/scenes/block_lift_2f.toml").display().to_string();
+    let o = mico(&["solve", &lift, "--backend", "bnb", "--time-limit", "60", "--verbose"]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success() && stdout.contains("nodes      1\n"), "{stdout}");
+    assert!(!stdout.contains("root heuristics:"), "{stdout}");
+    let err = fails(&["solve", &scene, "--dive-after-level-dive", "sometimes"]);
+    assert!(err.contains("--dive-after-level-dive") && err.contains("expected `on` or `off`"), "{err}");
 }
 
 /// The `relaxations:` and `strong branching stopped` notes of `mico solve --backend bnb

@@ -153,6 +153,8 @@ pub(crate) struct EvalStats {
     pub reduced_cost_fixings: u64,
     /// Relaxations solved again because reduced-cost tightening moved the box off the point.
     pub reduced_cost_resolves: u64,
+    /// Fractional dives not run because the level dive had found a point.
+    pub dives_skipped: u64,
 }
 
 impl EvalStats {
@@ -171,6 +173,7 @@ impl EvalStats {
         self.propagation_prunes += o.propagation_prunes;
         self.reduced_cost_fixings += o.reduced_cost_fixings;
         self.reduced_cost_resolves += o.reduced_cost_resolves;
+        self.dives_skipped += o.dives_skipped;
     }
 }
 
@@ -490,13 +493,22 @@ impl Worker {
                     out.candidates.push(c);
                 }
             }
+            let mut level_found = false;
             if plan.level_dive && !sh.tol.prunes(node_bound, cutoff) {
                 if let Some(c) = self.level_dive(sh, &lb, &ub, &x, cutoff)? {
                     cutoff = cutoff.min(c.value);
                     out.candidates.push(c);
+                    level_found = true;
                 }
             }
-            if plan.diving && !sh.tol.prunes(node_bound, cutoff) {
+            // the fractional dive after a level dive's point mostly repeats its work
+            // (BnbSettings::dive_after_level_dive)
+            let skip = level_found && !sh.settings.dive_after_level_dive;
+            if plan.diving && skip && !sh.tol.prunes(node_bound, cutoff) {
+                // counted only where the dive would have run
+                self.stats.dives_skipped += 1;
+            }
+            if plan.diving && !skip && !sh.tol.prunes(node_bound, cutoff) {
                 if let Some(c) = self.dive(sh, &lb, &ub, &x, cutoff)? {
                     cutoff = cutoff.min(c.value);
                     out.candidates.push(c);

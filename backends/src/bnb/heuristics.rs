@@ -10,7 +10,8 @@
 //!   column-wise; plain column-wise rounding when the group-wise one fails.
 //! - **Fractional diving** ([`Worker::dive`]): from the node's relaxation, repeatedly fix the
 //!   least fractional integer column of the highest branching priority present to its nearest
-//!   integer, together with every open integer column already within `1e-3` of an integer, propagate and re-solve, until the relaxation is
+//!   integer, together with every open integer column already within [`NEARLY_INTEGRAL`] of an
+//!   integer, propagate and re-solve, until the relaxation is
 //!   integral (then complete it), infeasible, no better than the incumbent, or
 //!   [`MAX_DIVE_SOLVES`] steps have been taken. When the batch is infeasible the least fractional
 //!   column alone is tried, in its rounding direction and then in the other.
@@ -24,8 +25,13 @@ use super::problem::Problem;
 /// Largest number of relaxation steps in one dive.
 pub(crate) const MAX_DIVE_SOLVES: usize = 64;
 
-/// Open integer columns this close to an integer are fixed together in a dive step.
-const NEARLY_INTEGRAL: f64 = 1e-3;
+/// Open integer columns this close to an integer are fixed together in a dive step. At 0.1
+/// rather than 1e-3 the root dive of the 2-finger block pivot and triangle takes fewer
+/// relaxations (66 against 76 solves in all on the block pivot, 64 against 76 on the
+/// triangle; the searches 1.533 s against 1.761 s and 1.615 s against 1.875 s, the same trees);
+/// at 0.2 the 1-finger block slide's dive no longer finds the optimum (BENCHMARKS.md, "The
+/// root's fractional dive").
+pub(crate) const NEARLY_INTEGRAL: f64 = 0.1;
 
 impl Worker {
     /// Checks a full point (integer columns already integral) and returns it as a candidate.
@@ -212,8 +218,9 @@ pub(crate) fn column_choices(x: f64, lb: f64, ub: f64) -> Vec<f64> {
 /// fractional open integer column among those of the highest branching priority that still has
 /// a fractional one. With the model's priorities (facets, then regions, then McCormick cells) a
 /// dive settles the decisions the others depend on first, and each later relaxation follows
-/// them. On the 2-finger block lift and block pivot this dive finds the optimal plan at the
-/// root; the dive that ignored priorities found no plan there (BENCHMARKS.md).
+/// them. On the 2-finger block pivot, where the level dive finds nothing, this dive finds the
+/// optimal plan at the root (as it did on the 2-finger block lift before the level dive); the
+/// dive that ignored priorities found no plan on either (BENCHMARKS.md).
 fn dive_pick(p: &Problem, lb: &[f64], ub: &[f64], x: &[f64], int_tol: f64) -> (Option<usize>, Vec<usize>) {
     let priority = |j: usize| p.priority.get(j).copied().unwrap_or(0);
     let mut pick: Option<(usize, f64)> = None;
@@ -261,15 +268,16 @@ mod tests {
 
     #[test]
     fn the_dive_fixes_the_highest_priority_first_then_the_least_fractional() {
-        // column 0: nearly integral, low priority; 1: fractional 0.4, high; 2: fractional 0.1,
+        // column 0: nearly integral, low priority; 1: fractional 0.4, high; 2: fractional 0.15,
         // high; 3: fractional 0.05, low; 4: fixed
-        let x = [0.9995, 0.4, 0.9, 0.05, 0.5];
+        let x = [0.9995, 0.4, 0.85, 0.05, 0.5];
         let mut p = Problem::binaries_for_tests(5, vec![0, 2, 2, 0, 5], vec![]);
         let (lb, mut ub) = (p.lb.clone(), p.ub.clone());
         ub[4] = 0.0;
         let (pick, settled) = dive_pick(&p, &lb, &ub, &x, 1e-6);
         assert_eq!(pick, Some(2));
-        assert_eq!(settled, vec![0]);
+        // nearly integral: columns 0 and 3, whatever their priority
+        assert_eq!(settled, vec![0, 3]);
         // without priorities: the least fractional of all (column 0 is 5e-4 from 1)
         p.priority.clear();
         assert_eq!(dive_pick(&p, &lb, &ub, &x, 1e-6).0, Some(0));

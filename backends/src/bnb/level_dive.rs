@@ -15,7 +15,8 @@
 //!
 //! Why: the relaxation of a contact model may split a finger evenly between facets (0.5/0.5 on
 //! the 2-finger block lift, every step), which the fractional dive resolves one column per
-//! relaxation (27 relaxations there); propagation, not a relaxation, is what ties the steps of
+//! relaxation (27 relaxations there, when its steps fixed only columns within 1e-3 of an
+//! integer with the pick); propagation, not a relaxation, is what ties the steps of
 //! one finger together, so the level dive needs one relaxation per level (BENCHMARKS.md, "The
 //! level dive").
 

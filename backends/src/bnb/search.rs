@@ -409,7 +409,8 @@ impl<'a> Search<'a> {
 
     /// Which heuristics run at a node (decided on the search thread, so it is deterministic):
     /// rounding, the level dive (when the settings ask for it) and the fractional dive at the
-    /// root; rounding every 20th node, and at every third depth while there is no
+    /// root (the latter skipped once the level dive found a point, unless
+    /// `dive_after_level_dive`; see `evaluate`); rounding every 20th node, and at every third depth while there is no
     /// incumbent; diving every 250th node, and every 50th while there is no incumbent.
     fn plan(&self, node: &Node, index: u64) -> HeuristicPlan {
         if !self.opts.bnb.heuristics {
@@ -598,6 +599,12 @@ impl<'a> Search<'a> {
             self.notes.push(format!(
                 "strong branching stopped after {nodes} node(s): {uninformative} of its {strong} children had stopped at their iteration cap with no bound above their node's"
             ));
+        }
+        if st.dives_skipped > 0 {
+            self.notes.push(
+                "root heuristics: the fractional dive did not run, the level dive having found a point (dive_after_level_dive off)"
+                    .to_string(),
+            );
         }
         if self.opts.bnb.reduced_cost_tightening {
             self.notes.push(format!(
