@@ -52,6 +52,14 @@ macro_rules! shared {
 /// default of 8 candidates per node.
 const STRONG_BRANCHING_EVIDENCE: u64 = 16;
 
+/// While the incumbent is more than this (relative to `max(1, |incumbent|)`) above the global
+/// bound, rounding runs at every node, not every 20th. On the tool slide, whose level dive
+/// finds a point 98.5% above the optimum, the rounding of node 15 then finds the optimum and
+/// the tree has 26 nodes instead of 44; the triangle 57 instead of 61, MIPLIB's lseu 16765
+/// instead of 18979; the other scenes keep their trees (BENCHMARKS.md, "The root's fractional
+/// dive"). At every node whatever the gap, the rotation took 0.72 s instead of 0.48 s.
+const ROUNDING_GAP: f64 = 0.01;
+
 /// How the loop ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum End {
@@ -410,8 +418,10 @@ impl<'a> Search<'a> {
     /// Which heuristics run at a node (decided on the search thread, so it is deterministic):
     /// rounding, the level dive (when the settings ask for it) and the fractional dive at the
     /// root (the latter skipped once the level dive found a point, unless
-    /// `dive_after_level_dive`; see `evaluate`); rounding every 20th node, and at every third depth while there is no
-    /// incumbent; diving every 250th node, and every 50th while there is no incumbent.
+    /// `dive_after_level_dive`; see `evaluate`); rounding every 20th node, at every node while
+    /// the incumbent is more than [`ROUNDING_GAP`] above the global bound, and at every third
+    /// depth while there is no incumbent; diving every 250th node, and every 50th while there
+    /// is no incumbent.
     fn plan(&self, node: &Node, index: u64) -> HeuristicPlan {
         if !self.opts.bnb.heuristics {
             return HeuristicPlan::default();
@@ -421,8 +431,12 @@ impl<'a> Search<'a> {
         }
         let k = self.nodes + index;
         let none = self.incumbent.is_none();
+        let far = self
+            .incumbent
+            .as_ref()
+            .is_some_and(|c| c.value - self.global_bound() > ROUNDING_GAP * c.value.abs().max(1.0));
         HeuristicPlan {
-            rounding: (none && node.depth % 3 == 0) || k % 20 == 0,
+            rounding: (none && node.depth % 3 == 0) || far || k % 20 == 0,
             diving: (none && k % 50 == 0) || k % 250 == 0,
             level_dive: false,
         }
@@ -678,6 +692,40 @@ mod tests {
         root.bound = 7.0;
         s.process(outcome(root, Verdict::Closed { unresolved: false }, f64::INFINITY));
         assert_eq!(s.global_bound(), 7.0);
+    }
+
+    /// Rounding runs at every node while the incumbent's gap exceeds `ROUNDING_GAP`, and at
+    /// every third depth (and every 20th node) without an incumbent.
+    #[test]
+    fn rounding_runs_at_every_node_while_the_gap_is_wide() {
+        let p = problem();
+        let opts = SolveOptions::default();
+        let mut s =
+            Search::new(&p, &opts, p.lb.clone(), p.ub.clone(), Instant::now(), 1.0, RelaxationMode::default()).unwrap();
+        let root = s.tree.pop_batch(1).remove(0);
+        assert!(s.plan(&root, 0).rounding && s.plan(&root, 0).diving, "the root runs them all");
+        let change = |ub: f64| vec![super::super::tree::BoundChange { col: 0, lb: 0.0, ub }];
+        let child = root.child(1, change(5.0), 0.0, None);
+        let grandchild = child.child(2, change(4.0), 0.0, None);
+        let deep = grandchild.child(3, change(3.0), 0.0, None);
+        assert_eq!(deep.depth, 3);
+        s.nodes = 1; // k = nodes + index: 1, not a multiple of 20
+                     // no incumbent: every third depth
+        assert!(!s.plan(&child, 0).rounding && !s.plan(&grandchild, 0).rounding);
+        assert!(s.plan(&deep, 0).rounding);
+        // an incumbent 100 over a bound of 98 (2%): every node; over 99.5 (0.5%): every 20th
+        s.incumbent = Some(Candidate { value: 100.0, x: vec![0.0], source: "test" });
+        s.closed_lb = 98.0;
+        assert!(s.plan(&child, 0).rounding && s.plan(&grandchild, 0).rounding);
+        s.closed_lb = 99.5;
+        assert!(!s.plan(&child, 0).rounding && !s.plan(&deep, 0).rounding);
+        assert!(s.plan(&child, 19).rounding, "the 20th node");
+        // relative to max(1, |incumbent|): an incumbent of 0.5 over a bound of 0.495 is not far
+        s.incumbent = Some(Candidate { value: 0.5, x: vec![0.0], source: "test" });
+        s.closed_lb = 0.495;
+        assert!(!s.plan(&child, 0).rounding);
+        s.closed_lb = 0.48;
+        assert!(s.plan(&child, 0).rounding);
     }
 
     /// Strong branching stops once more than half of at least 16 children bounded nothing above
