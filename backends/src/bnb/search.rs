@@ -57,7 +57,8 @@ const STRONG_BRANCHING_EVIDENCE: u64 = 16;
 /// finds a point 98.5% above the optimum, the rounding of node 15 then finds the optimum and
 /// the tree has 26 nodes instead of 44; the triangle 57 instead of 61, MIPLIB's lseu 16765
 /// instead of 18979; the other scenes keep their trees (BENCHMARKS.md, "The root's fractional
-/// dive"). At every node whatever the gap, the rotation took 0.72 s instead of 0.48 s.
+/// dive"). At every node whatever the gap, the rotation took 0.722 s against 0.481 s in the same
+/// run.
 const ROUNDING_GAP: f64 = 0.01;
 
 /// How the loop ended.
@@ -422,7 +423,9 @@ impl<'a> Search<'a> {
     /// the incumbent is more than [`ROUNDING_GAP`] above the global bound, and at every third
     /// depth while there is no incumbent; diving every 250th node, and every 50th while there
     /// is no incumbent.
-    fn plan(&self, node: &Node, index: u64) -> HeuristicPlan {
+    /// `batch_bound` is the least bound of the nodes popped with this one (no longer in the
+    /// tree, so not in [`Search::global_bound`]).
+    fn plan(&self, node: &Node, index: u64, batch_bound: f64) -> HeuristicPlan {
         if !self.opts.bnb.heuristics {
             return HeuristicPlan::default();
         }
@@ -431,10 +434,8 @@ impl<'a> Search<'a> {
         }
         let k = self.nodes + index;
         let none = self.incumbent.is_none();
-        let far = self
-            .incumbent
-            .as_ref()
-            .is_some_and(|c| c.value - self.global_bound() > ROUNDING_GAP * c.value.abs().max(1.0));
+        let bound = self.global_bound().min(batch_bound);
+        let far = self.incumbent.as_ref().is_some_and(|c| c.value - bound > ROUNDING_GAP * c.value.abs().max(1.0));
         HeuristicPlan {
             rounding: (none && node.depth % 3 == 0) || far || k % 20 == 0,
             diving: (none && k % 50 == 0) || k % 250 == 0,
@@ -520,13 +521,19 @@ impl<'a> Search<'a> {
                 }
                 k = k.min((limit - self.nodes) as usize);
             }
-            let mut batch = Vec::with_capacity(k);
+            let mut popped = Vec::with_capacity(k);
             for node in self.tree.pop_batch(k) {
                 if self.tol.prunes(node.bound, inc) {
                     self.close(node.bound);
-                    continue;
+                } else {
+                    popped.push(node);
                 }
-                let plan = self.plan(&node, batch.len() as u64);
+            }
+            // the popped nodes are out of the tree: their bounds join the global bound the plan sees
+            let batch_bound = popped.iter().map(|n| n.bound).fold(f64::INFINITY, f64::min);
+            let mut batch = Vec::with_capacity(popped.len());
+            for node in popped {
+                let plan = self.plan(&node, batch.len() as u64, batch_bound);
                 batch.push((node, plan));
             }
             if batch.is_empty() {
@@ -694,8 +701,9 @@ mod tests {
         assert_eq!(s.global_bound(), 7.0);
     }
 
-    /// Rounding runs at every node while the incumbent's gap exceeds `ROUNDING_GAP`, and at
-    /// every third depth (and every 20th node) without an incumbent.
+    /// Rounding runs at every node while the incumbent's gap to the global bound (which takes in
+    /// the bounds of the batch being planned) exceeds `ROUNDING_GAP`, every 20th node, and at
+    /// every third depth while there is no incumbent.
     #[test]
     fn rounding_runs_at_every_node_while_the_gap_is_wide() {
         let p = problem();
@@ -703,7 +711,8 @@ mod tests {
         let mut s =
             Search::new(&p, &opts, p.lb.clone(), p.ub.clone(), Instant::now(), 1.0, RelaxationMode::default()).unwrap();
         let root = s.tree.pop_batch(1).remove(0);
-        assert!(s.plan(&root, 0).rounding && s.plan(&root, 0).diving, "the root runs them all");
+        let inf = f64::INFINITY;
+        assert!(s.plan(&root, 0, inf).rounding && s.plan(&root, 0, inf).diving, "the root runs them all");
         let change = |ub: f64| vec![super::super::tree::BoundChange { col: 0, lb: 0.0, ub }];
         let child = root.child(1, change(5.0), 0.0, None);
         let grandchild = child.child(2, change(4.0), 0.0, None);
@@ -711,21 +720,22 @@ mod tests {
         assert_eq!(deep.depth, 3);
         s.nodes = 1; // k = nodes + index: 1, not a multiple of 20
                      // no incumbent: every third depth
-        assert!(!s.plan(&child, 0).rounding && !s.plan(&grandchild, 0).rounding);
-        assert!(s.plan(&deep, 0).rounding);
-        // an incumbent 100 over a bound of 98 (2%): every node; over 99.5 (0.5%): every 20th
+        assert!(!s.plan(&child, 0, inf).rounding && !s.plan(&grandchild, 0, inf).rounding);
+        assert!(s.plan(&deep, 0, inf).rounding);
+        // an incumbent of 100 over a bound of 98 (2%): every node; over 99.5 (0.5%): every 20th
         s.incumbent = Some(Candidate { value: 100.0, x: vec![0.0], source: "test" });
+        assert!(s.plan(&child, 0, 98.0).rounding && s.plan(&grandchild, 0, 98.0).rounding);
+        assert!(!s.plan(&child, 0, 99.5).rounding && !s.plan(&deep, 0, 99.5).rounding);
+        assert!(s.plan(&child, 19, 99.5).rounding, "the 20th node");
+        // the bound of the nodes still in the tree (or closed) counts as well as the batch's
         s.closed_lb = 98.0;
-        assert!(s.plan(&child, 0).rounding && s.plan(&grandchild, 0).rounding);
-        s.closed_lb = 99.5;
-        assert!(!s.plan(&child, 0).rounding && !s.plan(&deep, 0).rounding);
-        assert!(s.plan(&child, 19).rounding, "the 20th node");
-        // relative to max(1, |incumbent|): an incumbent of 0.5 over a bound of 0.495 is not far
+        assert!(s.plan(&child, 0, 99.5).rounding);
+        s.closed_lb = inf;
+        // relative to max(1, |incumbent|): an incumbent of 0.5 over a bound of 0.493 is not far
+        // (0.007 < 0.01), though it would be relative to 0.5 alone (0.007 > 0.005)
         s.incumbent = Some(Candidate { value: 0.5, x: vec![0.0], source: "test" });
-        s.closed_lb = 0.495;
-        assert!(!s.plan(&child, 0).rounding);
-        s.closed_lb = 0.48;
-        assert!(s.plan(&child, 0).rounding);
+        assert!(!s.plan(&child, 0, 0.493).rounding);
+        assert!(s.plan(&child, 0, 0.48).rounding);
     }
 
     /// Strong branching stops once more than half of at least 16 children bounded nothing above
