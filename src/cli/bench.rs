@@ -14,7 +14,7 @@ use super::solve::{bounds_report, parse_symmetry, ModelArgs, Symmetry};
 use super::solver_args::{check_output_path, time_limit, BnbArgs};
 use super::CliResult;
 use indicatif::{ProgressBar, ProgressStyle};
-use mico::backends::{BackendKind, SolveOptions};
+use mico::backends::BackendKind;
 use mico::contact::exact::{plan_exact, ExactOptions};
 use mico::contact::formulation::TorqueForm;
 use mico::contact::planner::{plan, prepare, Plan, PlanOptions};
@@ -242,16 +242,10 @@ pub fn run(a: Args) -> CliResult {
                 let mut formulation = a.model.formulation_with(symmetry);
                 formulation.torque = form;
                 formulation.disjunctions = disj;
-                let opts = PlanOptions {
-                    backend,
-                    solve: SolveOptions {
-                        time_limit: time_limit(Some(a.time_limit))?,
-                        bnb: a.bnb.settings(PlanOptions::default().solve.bnb),
-                        ..PlanOptions::default().solve
-                    },
-                    formulation,
-                    ..PlanOptions::default()
-                };
+                // the planner's defaults, with the bench's time limit and bnb flags on top
+                let mut opts = PlanOptions { backend, formulation, ..PlanOptions::default() };
+                opts.solve.time_limit = time_limit(Some(a.time_limit))?;
+                opts.solve.bnb = a.bnb.settings(opts.solve.bnb.clone());
                 let run = |opts: &PlanOptions| -> Result<(Plan, f64, u32), Box<dyn std::error::Error>> {
                     // a race returns before its loser stops: no run may share the cores with it
                     mico::backends::race::join_stragglers();

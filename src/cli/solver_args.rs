@@ -30,8 +30,8 @@ pub struct SolverArgs {
 }
 
 /// `--reduced-costs`, `--strong-branching-candidates`, `--strong-branching-iterations`,
-/// `--adaptive-strong-branching`, `--dive-after-level-dive`: the `bnb` settings a user can change from the command line
-/// (shared by `solve`, `mps` and `bench`). A flag left out keeps the default of the context:
+/// `--adaptive-strong-branching`, `--dive-after-level-dive`: the `bnb` settings a user can
+/// change from the command line (shared by `solve`, `mps` and `bench`). A flag left out keeps the default of the context:
 /// the planner's (`PlanOptions::default().solve.bnb`, i.e.
 /// [`mico::contact::planner::planner_bnb_settings`]) for a scene, the library's for an MPS file.
 #[derive(clap::Args, Debug, Clone)]

@@ -503,13 +503,11 @@ impl Worker {
             }
             // the fractional dive after a level dive's point mostly repeats its work
             // (BnbSettings::dive_after_level_dive)
-            let skip = level_found && !sh.settings.dive_after_level_dive;
-            if plan.diving && skip && !sh.tol.prunes(node_bound, cutoff) {
-                // counted only where the dive would have run
-                self.stats.dives_skipped += 1;
-            }
-            if plan.diving && !skip && !sh.tol.prunes(node_bound, cutoff) {
-                if let Some(c) = self.dive(sh, &lb, &ub, &x, cutoff)? {
+            if plan.diving && !sh.tol.prunes(node_bound, cutoff) {
+                if level_found && !sh.settings.dive_after_level_dive {
+                    // counted only where the dive would have run
+                    self.stats.dives_skipped += 1;
+                } else if let Some(c) = self.dive(sh, &lb, &ub, &x, cutoff)? {
                     cutoff = cutoff.min(c.value);
                     out.candidates.push(c);
                 }

@@ -67,16 +67,16 @@
 //!   relaxation per branching-priority level, the level's decisions fixed by propagation in
 //!   between (`level_dive.rs`). The 2-finger block lift's root relaxation splits each finger
 //!   0.5/0.5 between two facets; the fractional dive took 27 relaxations to its optimal plan
-//!   (when it fixed only columns within 1e-3 of an integer with its pick),
-//!   the level dive takes 3, and the lift is decided in 0.10 s instead of 0.45 s (medians of 5,
-//!   BENCHMARKS.md, "The level dive"). Where it finds nothing it costs at most one relaxation
-//!   per level.
+//!   (when it fixed only columns within 1e-3 of an integer with its pick), the level dive
+//!   takes 3, and the lift is decided in 0.10 s instead of 0.45 s (medians of 5, BENCHMARKS.md,
+//!   "The level dive"). Where it finds nothing it costs at most one relaxation per level.
 //! - **The root's fractional dive only when the level dive found nothing**
 //!   ([`crate::BnbSettings::dive_after_level_dive`], off by default). On the planner's scenes
-//!   the fractional dive took 24–68% of the search, and after a level dive's point
-//!   it did not pay: skipped there, the 2-finger rotation takes 0.76 s instead of 1.49 s with
-//!   the same tree, the tool slide 0.77 s instead of 1.35 s. Its steps fix every open integer column within 0.1 of an
-//!   integer together with its pick (BENCHMARKS.md, "The root's fractional dive").
+//!   the fractional dive took 24–68% of the search, and after a level dive's point it did not
+//!   pay: skipped there, the 2-finger rotation takes 0.76 s instead of 1.49 s with the same
+//!   tree, the tool slide 0.77 s instead of 1.35 s. Its steps fix every open integer column
+//!   within 0.1 of an integer together with its pick (BENCHMARKS.md, "The root's fractional
+//!   dive").
 //! - **Reduced-cost tightening** ([`crate::BnbSettings::reduced_cost_tightening`], on by
 //!   default): a node's bound is `β = C + Σ_j min(r_j l_j, r_j u_j)` over its box, so a feasible
 //!   point with `x_j = l_j + k` costs at least `β + r_j k` when `r_j > 0` (and one with

@@ -423,6 +423,7 @@ impl<'a> Search<'a> {
     /// the incumbent is more than [`ROUNDING_GAP`] above the global bound, and at every third
     /// depth while there is no incumbent; diving every 250th node, and every 50th while there
     /// is no incumbent.
+    ///
     /// `batch_bound` is the least bound of the nodes popped with this one (no longer in the
     /// tree, so not in [`Search::global_bound`]).
     fn plan(&self, node: &Node, index: u64, batch_bound: f64) -> HeuristicPlan {

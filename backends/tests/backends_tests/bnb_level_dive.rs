@@ -1,8 +1,8 @@
 //! The level dive of `bnb` (`BnbSettings::level_dive`) changes no optimum: on random models
 //! with random branching priorities (up to three levels, SOS1 groups, indicators) the optimum
 //! with and without it, and with the root's fractional dive after its point or not
-//! (`BnbSettings::dive_after_level_dive`), equals the enumeration over every binary assignment. What it is for, the
-//! contact planner's split relaxations, is tested on the 2-finger block lift in
+//! (`BnbSettings::dive_after_level_dive`), equals the enumeration over every binary
+//! assignment. What it is for, the contact planner's split relaxations, is tested on the 2-finger block lift in
 //! `contact_tests::level_dive`.
 #![cfg(feature = "clarabel")]
 
