@@ -13,6 +13,7 @@
 use crate::formulation::{formulate, ContactModel, FormulationError, FormulationOptions};
 use crate::scene::Scene;
 use crate::solution::{Solution, Status};
+use crate::tighten::{tighten_factors, Tightening};
 use crate::verdict::Verdict;
 use crate::verify::{verify, Report, Tolerances, VerifyError};
 use mico_backends::{BackendError, BackendKind, BnbSettings, SolveOptions, SolveReport};
@@ -86,9 +87,10 @@ pub enum PlanError {
 pub struct Prepared {
     /// The model and its handles.
     pub contact: ContactModel,
-    /// The standard form; `None` when propagation already proved infeasibility.
+    /// The standard form; `None` when propagation (or [`tighten_prepared`]) already proved
+    /// infeasibility.
     pub form: Option<StandardForm>,
-    /// Why propagation proved infeasibility, if it did.
+    /// Why propagation (or [`tighten_prepared`]) proved infeasibility, if it did.
     pub presolve_infeasible: Option<String>,
 }
 
@@ -108,6 +110,45 @@ pub fn prepare(
         }),
         Err(e) => Err(e.into()),
     }
+}
+
+/// Narrows the torque factors' bounds of a prepared scene by OBBT over the finger's facet cases
+/// (`passes` rounds of [`crate::tighten::tighten_factors`], on `opts.backend`, each within
+/// `opts.solve`'s time limit) and lowers the model again with `opts.lower` (as [`plan`] does), so
+/// that every big-M and McCormick range derives from the narrowed bounds. The narrowed model is
+/// still a relaxation of the physics: every bound holds at every feasible point of the model. It
+/// is usually a tighter one, but not always: the McCormick pieces are laid out again over the
+/// narrowed ranges, so the new cells need not lie inside the old ones (measured in BENCHMARKS.md,
+/// "Bound tightening before a plain solve").
+///
+/// Returns `None` (and leaves `prepared` as it is) when `passes` is 0 or propagation already
+/// proved the scene infeasible. When tightening or the new lowering proves the scene infeasible,
+/// `prepared` carries no form and says why. On an error the model's bounds may already be
+/// narrowed while the form is the old one: discard `prepared`.
+pub fn tighten_prepared(
+    prepared: &mut Prepared,
+    opts: &PlanOptions,
+    passes: usize,
+) -> Result<Option<Tightening>, PlanError> {
+    if passes == 0 || prepared.form.is_none() {
+        return Ok(None);
+    }
+    let t = tighten_factors(&mut prepared.contact, opts.backend, &opts.lower, &opts.solve, passes)?;
+    if let Some(why) = &t.infeasible {
+        prepared.form = None;
+        prepared.presolve_infeasible = Some(format!("bound tightening: {why}"));
+        return Ok(Some(t));
+    }
+    match lower(&prepared.contact.model, &opts.lower) {
+        Ok(l) => prepared.form = Some(l.form),
+        Err(LowerError::Infeasible { var, lb, ub, rows }) => {
+            prepared.form = None;
+            prepared.presolve_infeasible =
+                Some(format!("bound propagation after tightening: `{var}` in [{lb}, {ub}] by {rows:?}"));
+        }
+        Err(e) => return Err(e.into()),
+    }
+    Ok(Some(t))
 }
 
 /// The outcome of planning a scene.

@@ -9,7 +9,8 @@ use mico::contact::exact::{plan_exact, ExactOptions};
 use mico::contact::formulation::{
     torque_hull_table, ContactModel, CostTerms, ForceCost, FormulationOptions, SymmetryOrder, TorqueForm,
 };
-use mico::contact::planner::{prepare, solve_prepared, PlanOptions};
+use mico::contact::planner::{prepare, solve_prepared, tighten_prepared, PlanOptions};
+use mico::contact::tighten::Tightening;
 use mico::contact::verdict::Verdict;
 use mico::contact::{render, Scene};
 use mico::dsl::io::{write_lp, write_mps};
@@ -209,11 +210,34 @@ pub struct Args {
     /// Exact mode: bilinear residual (N·m) above which an envelope is refined (default 1e-6).
     #[arg(long, requires = "exact")]
     tolerance: Option<f64>,
-    /// Exact mode: passes of bound tightening of the torque factors (OBBT over the facet
-    /// cases) when the first plan neither verifies nor polishes; 0 turns it off (default: the
-    /// exact mode's).
-    #[arg(long, requires = "exact")]
+    /// Passes of bound tightening of the torque factors (OBBT over the facet cases; 0 turns it
+    /// off). Exact mode: run when the first plan neither verifies nor polishes (default: the
+    /// exact mode's, 2). Plain solve: run before the solve (default 0), usually a tighter
+    /// relaxation, at the cost of its LPs (timed on their own line, not in `seconds`; the time
+    /// limit applies to each pass and to the solve on their own).
+    #[arg(long)]
     tighten_passes: Option<usize>,
+}
+
+/// The tightening's summary line and, with `--print-bounds`, every factor's bounds before and
+/// after.
+fn print_tightening(t: &Tightening, print_bounds: bool) {
+    let narrowed = t.factors.iter().filter(|f| f.after != f.before).count();
+    println!(
+        "tightening {} LPs, {:.3} s: {narrowed} of {} torque factors narrowed{}",
+        t.lps,
+        t.seconds,
+        t.factors.len(),
+        t.infeasible.as_ref().map_or(String::new(), |w| format!("; infeasible: {w}"))
+    );
+    if print_bounds {
+        for f in &t.factors {
+            println!(
+                "  {:<24} [{:.6e}, {:.6e}] -> [{:.6e}, {:.6e}]",
+                f.name, f.before.0, f.before.1, f.after.0, f.after.1
+            );
+        }
+    }
 }
 
 /// Checks the output paths before any work, and that `--write-mps` / `--write-lp` are not given
@@ -260,8 +284,14 @@ pub fn run(a: Args) -> CliResult {
     formulation.disjunctions = a.disjunctions;
     let opts = PlanOptions { backend, solve, formulation, ..PlanOptions::default() };
     let preparing = std::time::Instant::now();
-    let prepared = prepare(&scene, &opts.formulation.for_backend(opts.backend), &LowerOptions::default())?;
+    let mut prepared = prepare(&scene, &opts.formulation.for_backend(opts.backend), &LowerOptions::default())?;
     let prepare_seconds = preparing.elapsed().as_secs_f64();
+    // plain solve: tightened before anything is printed or written, which then shows the model solved
+    let plain_tightening =
+        if a.exact { None } else { tighten_prepared(&mut prepared, &opts, a.tighten_passes.unwrap_or(0))? };
+    if let Some(t) = &plain_tightening {
+        print_tightening(t, a.print_bounds);
+    }
     if a.print_bounds {
         print!("{}", bounds_report(&prepared.contact));
     }
@@ -274,30 +304,15 @@ pub fn run(a: Args) -> CliResult {
         }
     } else if a.write_mps.is_some() || a.write_lp.is_some() {
         eprintln!(
-            "warning: --write-mps / --write-lp: nothing written: the model's bound propagation proved the scene \
-             infeasible before a standard form was built"
+            "warning: --write-mps / --write-lp: nothing written: the model's bound propagation (or tightening) \
+             proved the scene infeasible before a standard form was built"
         );
     }
     let (plan, exact) = if a.exact {
         let e = plan_exact(&scene, &opts, &ExactOptions { tolerance, tighten_passes, ..defaults })?;
         let summary = (e.verdict, e.rounds, e.seconds);
         if let Some(t) = &e.tightening {
-            let narrowed = t.factors.iter().filter(|f| f.after != f.before).count();
-            println!(
-                "tightening {} LPs, {:.3} s: {narrowed} of {} torque factors narrowed{}",
-                t.lps,
-                t.seconds,
-                t.factors.len(),
-                t.infeasible.as_ref().map_or(String::new(), |w| format!("; infeasible: {w}"))
-            );
-            if a.print_bounds {
-                for f in &t.factors {
-                    println!(
-                        "  {:<24} [{:.6e}, {:.6e}] -> [{:.6e}, {:.6e}]",
-                        f.name, f.before.0, f.before.1, f.after.0, f.after.1
-                    );
-                }
-            }
+            print_tightening(t, a.print_bounds);
         }
         (e.plan, Some(summary))
     } else {
@@ -309,7 +324,7 @@ pub fn run(a: Args) -> CliResult {
     match (&prepared.form, &prepared.presolve_infeasible) {
         (None, Some(why)) if !a.exact => {
             // no backend ran: say what decided, instead of an empty model's size
-            println!("backend    none (the model's bound propagation decided before any solve)");
+            println!("backend    none (the model's bound propagation or tightening decided before any solve)");
             println!("reason     {why}");
         }
         _ => {

@@ -291,7 +291,8 @@ fn solve_checks_its_flags_and_output_paths_before_solving() {
     assert!(fails(&["solve", &scene, "--pieces", "65"]).contains("between 1 and 64"));
     // exact-mode settings without exact mode would be ignored
     assert!(fails(&["solve", &scene, "--tolerance", "1e-3"]).contains("--exact"));
-    assert!(fails(&["solve", &scene, "--tighten-passes", "0"]).contains("--exact"));
+    // a pass count that is not a count
+    assert!(fails(&["solve", &scene, "--tighten-passes", "two"]).contains("--tighten-passes"));
     assert!(fails(&["solve", &scene, "--json", "/no/such/folder/plan.json"]).contains("does not exist"));
     let lp = tmp("model_written_as_mps.lp");
     assert!(fails(&["solve", &scene, "--write-mps", lp.to_str().unwrap()]).contains("use --write-lp"));
@@ -541,4 +542,64 @@ fn strong_branching_candidates_default_to_none_on_a_scene_and_stop_adaptively() 
     let note = stdout.lines().find_map(|l| l.strip_prefix("note       relaxations: ")).expect("the note");
     assert!(!note.contains("(0 strong-branching"), "{note}");
     assert!(!stdout.contains("strong branching stopped"), "flugpl's capped children all bound something: {stdout}");
+}
+
+/// `--tighten-passes` before a plain solve: the torque factors' bounds narrow, the model solved
+/// is a tighter relaxation (its optimum at least the untightened one's), and still a relaxation
+/// of the physics (its optimum at most the cost of the plan exact mode verifies).
+#[test]
+fn tightening_before_a_plain_solve_narrows_the_factors_and_keeps_a_relaxation() {
+    let backend = mico::backends::BackendKind::compiled()[0].name();
+    let scene = root().join("contact/scenes/tool_pivot_1f.toml").display().to_string();
+    let run = |extra: &[&str]| -> (String, f64) {
+        let args = [&["solve", &scene, "--backend", backend, "--time-limit", "60"][..], extra].concat();
+        let o = mico(&args);
+        let stdout = String::from_utf8_lossy(&o.stdout).into_owned();
+        assert!(o.status.success() && stdout.contains("status     optimal"), "{extra:?}: {stdout}");
+        let objective = stdout
+            .lines()
+            .find_map(|l| l.strip_prefix("objective  "))
+            .and_then(|v| v.trim().parse::<f64>().ok())
+            .unwrap_or_else(|| panic!("{extra:?}: no objective: {stdout}"));
+        (stdout, objective)
+    };
+    let (plain, loose) = run(&[]);
+    let tol = 1e-6 * loose.abs().max(1.0);
+    assert!(!plain.contains("tightening "), "off by default: {plain}");
+    let (zero, zero_objective) = run(&["--tighten-passes", "0"]);
+    assert!(!zero.contains("tightening ") && (zero_objective - loose).abs() <= tol, "0 passes is the default: {zero}");
+    let (tight, tightened) = run(&["--tighten-passes", "2", "--print-bounds"]);
+    let summary = tight.lines().find(|l| l.starts_with("tightening ")).unwrap_or_else(|| panic!("{tight}"));
+    let narrowed: usize = summary
+        .split(": ")
+        .nth(1)
+        .and_then(|r| r.split(' ').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("{summary}"));
+    assert!(narrowed > 0, "{summary}");
+    // the force factor of step 1 narrows (from its geometric range [0, |e|·A])
+    let l1 = tight.lines().find(|l| l.trim_start().starts_with("L[0][1] ")).unwrap_or_else(|| panic!("{tight}"));
+    // the numbers in brackets after the names (which have brackets of their own)
+    let numbers = |line: &str| -> Vec<f64> {
+        let from = line.find(" [").unwrap_or(line.len());
+        line[from..].split(['[', ']', ',']).filter_map(|t| t.trim().parse::<f64>().ok()).collect()
+    };
+    let ends = numbers(l1);
+    assert!(ends.len() == 4 && ends[3] < 0.9 * ends[1], "{l1}");
+    // the McCormick table, printed after the tightening, shows the narrowed range of L[0][1]
+    let envelope = tight.lines().find(|l| l.trim_start().starts_with("w[0][1] ")).unwrap_or_else(|| panic!("{tight}"));
+    let ranges = numbers(envelope);
+    assert!(ranges.len() >= 4 && (ranges[3] - ends[3]).abs() <= 1e-5 * ends[3], "{envelope} against {l1}");
+    // the model solved is the narrowed one, a tighter relaxation on this scene (not on every
+    // scene, since the pieces are laid out again over the narrowed ranges): the envelopes' slack
+    // over the geometric range is worth more than 0.1% of its cost (-18.159 against -18.067)
+    assert!(tightened > loose + 1e-3 * loose.abs(), "the narrowed model is solved: {tightened} against {loose}");
+    let (exact, _) = run(&["--exact"]);
+    assert!(exact.contains("verdict    verified"), "{exact}");
+    let verified_cost = exact
+        .lines()
+        .find_map(|l| l.strip_prefix("objective  "))
+        .and_then(|v| v.trim().parse::<f64>().ok())
+        .unwrap_or_else(|| panic!("{exact}"));
+    assert!(tightened <= verified_cost + tol, "still a relaxation: {tightened} against the verified {verified_cost}");
 }
