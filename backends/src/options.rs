@@ -125,6 +125,12 @@ pub struct BnbSettings {
     /// (the reduced-cost fixing of MILP solvers, from the node's Lagrangian bound; see the
     /// backend's documentation): the same optimum, fewer nodes.
     pub reduced_cost_tightening: bool,
+    /// Probe every open binary at the root: each value propagated on its own, a value whose
+    /// propagation fails fixes the binary to the other, and otherwise every column keeps the
+    /// union of the two propagated ranges (see the backend's documentation): the same optimum, a
+    /// tighter root box. On the planner's scenes the trees shrink (the tool pivot 71 → 23 nodes,
+    /// the triangle 57 → 13; BENCHMARKS.md, "Root probing").
+    pub probing: bool,
 }
 
 impl Default for BnbSettings {
@@ -143,6 +149,7 @@ impl Default for BnbSettings {
             level_dive: true,
             dive_after_level_dive: false,
             reduced_cost_tightening: true,
+            probing: true,
         }
     }
 }

@@ -1,7 +1,7 @@
 //! `mico bench [--backends highs,bnb,race] [--scenes DIR] [--repeat N] [--time-limit S] [--csv OUT.csv]
 //! [--formulations body,paper] [--symmetry on,off,lex] [--disjunctions bigm,hull] [--print-bounds]
 //! [--reduced-costs on|off] [--strong-branching-candidates N] [--strong-branching-iterations N]
-//! [--adaptive-strong-branching on|off] [--dive-after-level-dive on|off]`:
+//! [--adaptive-strong-branching on|off] [--dive-after-level-dive on|off] [--probing on|off]`:
 //! the main job. Solves every scene with every compiled backend, and with the race of them
 //! (`mico solve`'s default) when there are two (and every listed formulation,
 //! symmetry choice and disjunction lowering), then prints one table; with `--print-bounds`, each

@@ -30,7 +30,7 @@ pub struct SolverArgs {
 }
 
 /// `--reduced-costs`, `--strong-branching-candidates`, `--strong-branching-iterations`,
-/// `--adaptive-strong-branching`, `--dive-after-level-dive`: the `bnb` settings a user can
+/// `--adaptive-strong-branching`, `--dive-after-level-dive`, `--probing`: the `bnb` settings a user can
 /// change from the command line (shared by `solve`, `mps` and `bench`). A flag left out keeps the default of the context:
 /// the planner's (`PlanOptions::default().solve.bnb`, i.e.
 /// [`mico::contact::planner::planner_bnb_settings`]) for a scene, the library's for an MPS file.
@@ -57,6 +57,10 @@ pub struct BnbArgs {
     /// `off`; with `off` it runs only when the level dive found none) [default: off]
     #[arg(long, value_parser = super::solve::parse_on_off, action = clap::ArgAction::Set)]
     pub dive_after_level_dive: Option<bool>,
+    /// `bnb`: probe every open binary at the root, each value bound-propagated on its own (`on`
+    /// or `off`; the same optimum either way) [default: on]
+    #[arg(long, value_parser = super::solve::parse_on_off, action = clap::ArgAction::Set)]
+    pub probing: Option<bool>,
 }
 
 impl BnbArgs {
@@ -75,6 +79,7 @@ impl BnbArgs {
             },
             adaptive_strong_branching: self.adaptive_strong_branching.unwrap_or(defaults.adaptive_strong_branching),
             dive_after_level_dive: self.dive_after_level_dive.unwrap_or(defaults.dive_after_level_dive),
+            probing: self.probing.unwrap_or(defaults.probing),
             ..defaults
         }
     }
@@ -97,7 +102,8 @@ impl BnbArgs {
             )
         };
         format!(
-            "bnb: reduced-cost tightening {}, {strong}, root dive after a level dive's point {}",
+            "bnb: root probing {}, reduced-cost tightening {}, {strong}, root dive after a level dive's point {}",
+            on_off(s.probing),
             on_off(s.reduced_cost_tightening),
             on_off(s.dive_after_level_dive)
         )

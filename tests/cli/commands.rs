@@ -406,7 +406,7 @@ fn reduced_costs_flag_reaches_bnb_and_verbose_prints_its_note() {
     assert!(
         o.status.success()
             && table.contains(
-                "bnb: reduced-cost tightening off, no strong branching, root dive after a level dive's point off"
+                "bnb: root probing on, reduced-cost tightening off, no strong branching, root dive after a level dive's point off"
             ),
         "{table}"
     );
@@ -421,10 +421,11 @@ fn the_root_dive_runs_after_a_level_dive_point_only_when_asked() {
     if !mico::backends::BackendKind::Bnb.is_compiled() {
         return;
     }
-    // the curved push: the level dive finds the plan at the root
+    // the curved push without root probing: the level dive finds the plan at the root (with
+    // probing, the root's rounding finds it first)
     let scene = root().join("contact/scenes/transverse_push_curve_1f.toml").display().to_string();
     let run = |flag: Option<&str>| -> (String, u64, bool) {
-        let mut args = vec!["solve", &scene, "--backend", "bnb", "--time-limit", "60", "--verbose"];
+        let mut args = vec!["solve", &scene, "--backend", "bnb", "--time-limit", "60", "--verbose", "--probing", "off"];
         if let Some(f) = flag {
             args.extend_from_slice(&["--dive-after-level-dive", f]);
         }
@@ -519,8 +520,9 @@ fn strong_branching_candidates_default_to_none_on_a_scene_and_stop_adaptively() 
     let scene = root().join("contact/scenes/block_slide_1f.toml").display().to_string();
     let (strong, _, stop) = strong_branching_notes(&scene, &[]);
     assert_eq!((strong, stop), (0, None), "the planner's default has no strong branching");
-    // capped at 3 iterations, none of this scene's children bound anything above their node
-    let sb = ["--strong-branching-candidates", "8", "--strong-branching-iterations", "3"];
+    // capped at 3 iterations, none of this scene's children bound anything above their node;
+    // without root probing, whose 3-node tree ends before the stop would matter
+    let sb = ["--strong-branching-candidates", "8", "--strong-branching-iterations", "3", "--probing", "off"];
     let (strong_on, _, stop) = strong_branching_notes(&scene, &sb);
     assert!(strong_on > 0, "8 candidates strong-branch");
     let stop = stop.expect("strong branching stops");
@@ -602,4 +604,48 @@ fn tightening_before_a_plain_solve_narrows_the_factors_and_keeps_a_relaxation() 
         .and_then(|v| v.trim().parse::<f64>().ok())
         .unwrap_or_else(|| panic!("{exact}"));
     assert!(tightened <= verified_cost + tol, "still a relaxation: {tightened} against the verified {verified_cost}");
+}
+
+#[test]
+fn root_probing_is_on_by_default_and_keeps_the_optimum() {
+    if !mico::backends::BackendKind::Bnb.is_compiled() {
+        return;
+    }
+    // the curved push: probing fixes binaries at the root, and the tree shrinks
+    let scene = root().join("contact/scenes/transverse_push_curve_1f.toml").display().to_string();
+    let run = |flag: Option<&str>| -> (String, f64, u64) {
+        let mut args = vec!["solve", &scene, "--backend", "bnb", "--time-limit", "60", "--verbose"];
+        if let Some(f) = flag {
+            args.extend_from_slice(&["--probing", f]);
+        }
+        let o = mico(&args);
+        let stdout = String::from_utf8_lossy(&o.stdout).into_owned();
+        assert!(o.status.success() && stdout.contains("status     optimal"), "{flag:?}: {stdout}");
+        let field = |name: &str| -> f64 {
+            stdout
+                .lines()
+                .find_map(|l| l.strip_prefix(name))
+                .and_then(|v| v.trim().parse().ok())
+                .unwrap_or_else(|| panic!("{flag:?}: no {name}: {stdout}"))
+        };
+        let (objective, nodes) = (field("objective  "), field("nodes      ") as u64);
+        (stdout, objective, nodes)
+    };
+    let (default, objective, nodes) = run(None);
+    let (on, on_objective, on_nodes) = run(Some("on"));
+    let (off, off_objective, off_nodes) = run(Some("off"));
+    let fixed = |out: &str| -> u64 {
+        let note =
+            out.lines().find_map(|l| l.strip_prefix("note       root probing: ")).unwrap_or_else(|| panic!("{out}"));
+        let head = note.split(" binary(ies) fixed").next().unwrap_or_default();
+        head.rsplit(' ').next().and_then(|w| w.parse().ok()).unwrap_or_else(|| panic!("{note}"))
+    };
+    assert!(fixed(&default) > 0 && fixed(&on) == fixed(&default), "{default}");
+    assert!(!off.contains("root probing"), "{off}");
+    assert_eq!((objective, nodes), (on_objective, on_nodes), "the default is on");
+    let tol = 1e-6 * objective.abs().max(1.0);
+    assert!((objective - off_objective).abs() <= tol, "the same optimum: {objective} against {off_objective}");
+    assert!(nodes < off_nodes, "a smaller tree: {nodes} nodes against {off_nodes}");
+    let err = fails(&["solve", &scene, "--probing", "sometimes"]);
+    assert!(err.contains("--probing") && err.contains("expected `on` or `off`"), "{err}");
 }

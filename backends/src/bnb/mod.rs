@@ -4,6 +4,7 @@
 //! ```text
 //! StandardForm ─► Problem (validated; integer bounds rounded)          problem.rs
 //!              ─► root propagation (rows, exactly-one groups)          presolve.rs
+//!              ─► root probing (each open binary at 0 and at 1)        probing.rs
 //!              ─► on/off squares into perspective cones                perspective.rs
 //!              ─► Search: select a batch of nodes                      search.rs, tree.rs
 //!                   └► per worker: path → propagation → Clarabel QP    evaluate.rs, relaxation.rs
@@ -87,7 +88,18 @@
 //!   left the narrowed box or came from a failed solve. On the planner's 2-finger block pivot
 //!   `bnb` needs 23 nodes instead of 56, on the 2-finger rotation 26 instead of 78, with the
 //!   same optima (BENCHMARKS.md, "Reduced-cost tightening"); where the incumbent comes late
-//!   (the tool pivot, the tool slide, the triangle) it does not fire.
+//!   (the tool pivot, the tool slide, the triangle, measured before root probing) it does not
+//!   fire.
+//! - **Root probing** ([`crate::BnbSettings::probing`], on by default): every open binary is
+//!   propagated at 0 and at 1 on its own (`probing.rs`); a failing value fixes it, both failing
+//!   prove infeasibility, otherwise each column keeps the union of the two ranges. It costs two
+//!   seeded propagations per binary and round (at most 0.027 s on the planner's scenes), and the
+//!   root box it leaves is what every node, bound, cone range and heuristic starts from. Over
+//!   the planner's 8 feasible T = 5 scenes `bnb` needs 118 nodes instead of 238 (the tool pivot 23
+//!   instead of 71, the triangle 13 instead of 57, the rotation 13 instead of 24). Three of the
+//!   four 1-finger scenes the paper calls infeasible are proved so by probing alone, and the
+//!   fourth (the block pivot) at the root, in 1 node instead of 17 (BENCHMARKS.md, "Root
+//!   probing").
 //! - **Strong-branching children capped at 8 interior-point iterations**
 //!   ([`crate::BnbSettings::strong_branching_iterations`]): the bound formula holds for any
 //!   iterate's multipliers, so a capped child is only ranked by a weaker bound. Strong branching
@@ -135,6 +147,7 @@ mod log;
 mod parallel;
 mod perspective;
 mod presolve;
+mod probing;
 mod problem;
 mod reduced_cost;
 mod relaxation;
@@ -220,6 +233,27 @@ pub fn solve_with_mode(
         r.seconds = start.elapsed().as_secs_f64();
         return Ok(r);
     }
+    let probing = if opts.bnb.probing {
+        let probe_start = Instant::now();
+        match probing::probe(&p, &mut prop, &mut lb, &mut ub) {
+            Ok(stats) => Some((stats, probe_start.elapsed().as_secs_f64())),
+            Err(e) => {
+                let why = match e.column {
+                    Some(j) => format!(
+                        "infeasible by root probing: both values of binary column {} (`{}`) fail bound propagation",
+                        j,
+                        form.columns.get(j).map_or("?", |c| c.name.as_str())
+                    ),
+                    None => "infeasible by root probing: the probed box fails bound propagation".to_string(),
+                };
+                let mut r = SolveReport::infeasible_by_presolve("bnb", why);
+                r.seconds = start.elapsed().as_secs_f64();
+                return Ok(r);
+            }
+        }
+    } else {
+        None
+    };
     if opts.bnb.perspective {
         p = perspective::apply(p, form, &mut lb, &mut ub);
     }
@@ -246,6 +280,17 @@ pub fn solve_with_mode(
 
     let mut report = SolveReport::empty("bnb", res.status);
     let mut notes = res.notes;
+    if let Some((st, secs)) = probing {
+        notes.push(format!(
+            "root probing: {} binary probe(s) in {} round(s), {} binary(ies) fixed (the other value failed), {} bound change(s) to the union of both values' propagated boxes, {:.3} s{}",
+            st.probes,
+            st.rounds,
+            st.fixed,
+            st.tightened,
+            secs,
+            if st.truncated { "; stopped at its work budget" } else { "" }
+        ));
+    }
     let mut nodes = res.nodes;
     let mut iterations = res.stats.iterations;
     match res.end {
@@ -379,7 +424,7 @@ impl NodeRelaxation {
 
     /// Like [`NodeRelaxation::new`], with the on/off squares in perspective cones as the
     /// backend has them by default ([`crate::BnbSettings::perspective`]; their ranges from the
-    /// form's own bounds). Boxes and points stay over the form's columns: the cones' epigraph
+    /// form's own bounds, and no cone for a switch those bounds fix). Boxes and points stay over the form's columns: the cones' epigraph
     /// columns are internal.
     pub fn with_perspective(form: &StandardForm) -> Result<Self, BackendError> {
         Self::build(form, true)

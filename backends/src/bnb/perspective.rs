@@ -120,8 +120,12 @@ fn inner_range(lb: &[f64], ub: &[f64], coeffs: &[(usize, f64)], offset: f64) -> 
 }
 
 /// Rewrites `p` (built from `form`) with every eligible on/off square in a cone: its switch is a
-/// binary column and its inner value is bounded over the box `lb ≤ x ≤ ub` (the root's, after
-/// propagation), which also gives each `t` its upper bound. `lb` and `ub` gain the `t` columns'
+/// binary column still open in the box `lb ≤ x ≤ ub` (the root's, after propagation and
+/// probing) and its inner value is bounded over that box, which also gives each `t` its upper
+/// bound. A square whose binary the root box already fixes stays a plain square: at `z = 1` it
+/// is the square itself, and at `z = 0` the model forces `s = 0`. Cones for such binaries cost
+/// accuracy: on the curved push, whose root probing fixes 9 binaries, they left every node
+/// relaxation `AlmostSolved` and a leaf unresolved (a `numerical_error` status). `lb` and `ub` gain the `t` columns'
 /// bounds. Returns `p` unchanged when the objective is not the model's own sum of squares or no
 /// square qualifies. The objective's other squares, linear part and constant are rebuilt from
 /// the decomposition (the same function as the Hessian form).
@@ -144,7 +148,7 @@ pub(crate) fn apply(mut p: Problem, form: &StandardForm, lb: &mut Vec<f64>, ub: 
     let mut h: BTreeMap<(usize, usize), f64> = BTreeMap::new();
     for term in &sq.terms {
         let range = inner_range(lb, ub, &term.coeffs, term.offset);
-        if let (Some(z), Some((lo, hi))) = (term.on.filter(|&z| binary(z)), range) {
+        if let (Some(z), Some((lo, hi))) = (term.on.filter(|&z| binary(z) && lb[z] < ub[z]), range) {
             terms.push(PerspectiveTerm {
                 weight: term.weight,
                 coeffs: term.coeffs.clone(),
@@ -261,6 +265,23 @@ mod tests {
         assert_eq!(cone_rhs(&p.perspective, &ub), vec![0.0, 0.0, 0.0]);
         ub[z] = 0.0;
         assert_eq!(cone_rhs(&p.perspective, &ub), vec![1.0, -1.0, 0.0]);
+    }
+
+    #[test]
+    fn a_switch_the_root_box_fixes_keeps_its_plain_square() {
+        let form = form();
+        let p = Problem::from_form(&form, 1e-6).unwrap();
+        let (lb, ub) = (p.lb.clone(), p.ub.clone());
+        let open = apply(p.clone(), &form, &mut lb.clone(), &mut ub.clone());
+        let z = open.perspective.terms[0].z;
+        for v in [0.0, 1.0] {
+            let (mut l, mut u) = (lb.clone(), ub.clone());
+            (l[z], u[z]) = (v, v);
+            let fixed = apply(p.clone(), &form, &mut l, &mut u);
+            assert_eq!(fixed.perspective.terms.len(), open.perspective.terms.len() - 1, "z = {v}");
+            assert!(fixed.perspective.terms.iter().all(|t| t.z != z), "z = {v}: no cone for it");
+            assert!(fixed.hess.len() > open.hess.len(), "z = {v}: its square is in the Hessian");
+        }
     }
 
     #[test]

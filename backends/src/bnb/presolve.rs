@@ -346,36 +346,7 @@ mod tests {
     use crate::bnb::problem::{Sos, SparseRow};
 
     fn problem(n: usize, int: &[usize], rows: Vec<SparseRow>, groups: Vec<Sos>, lb: Vec<f64>, ub: Vec<f64>) -> Problem {
-        let integer: Vec<bool> = (0..n).map(|j| int.contains(&j)).collect();
-        let mut col_rows = vec![Vec::new(); n];
-        for (i, r) in rows.iter().enumerate() {
-            for &(j, a) in &r.coeffs {
-                col_rows[j].push((i, a));
-            }
-        }
-        let mut col_groups = vec![Vec::new(); n];
-        for (g, s) in groups.iter().enumerate() {
-            for &j in &s.cols {
-                col_groups[j].push(g);
-            }
-        }
-        Problem {
-            n,
-            lb,
-            ub,
-            int_cols: int.to_vec(),
-            integer,
-            rows,
-            col_rows,
-            q: vec![0.0; n],
-            c0: 0.0,
-            hess: vec![],
-            groups,
-            col_groups,
-            priority: vec![],
-            q_scale: 1.0,
-            perspective: Default::default(),
-        }
+        Problem::rows_for_tests(n, int, rows, groups, lb, ub)
     }
 
     #[test]

@@ -317,6 +317,48 @@ impl Problem {
 
 #[cfg(test)]
 impl Problem {
+    /// `n` columns (`int` the integer ones) with rows, SOS1 groups and a box, no objective: the
+    /// fixture of propagation's and probing's unit tests.
+    pub(crate) fn rows_for_tests(
+        n: usize,
+        int: &[usize],
+        rows: Vec<SparseRow>,
+        groups: Vec<Sos>,
+        lb: Vec<f64>,
+        ub: Vec<f64>,
+    ) -> Problem {
+        let integer: Vec<bool> = (0..n).map(|j| int.contains(&j)).collect();
+        let mut col_rows = vec![Vec::new(); n];
+        for (i, r) in rows.iter().enumerate() {
+            for &(j, a) in &r.coeffs {
+                col_rows[j].push((i, a));
+            }
+        }
+        let mut col_groups = vec![Vec::new(); n];
+        for (g, s) in groups.iter().enumerate() {
+            for &j in &s.cols {
+                col_groups[j].push(g);
+            }
+        }
+        Problem {
+            n,
+            lb,
+            ub,
+            int_cols: int.to_vec(),
+            integer,
+            rows,
+            col_rows,
+            q: vec![0.0; n],
+            c0: 0.0,
+            hess: vec![],
+            groups,
+            col_groups,
+            priority: vec![],
+            q_scale: 1.0,
+            perspective: Default::default(),
+        }
+    }
+
     /// `n` binary columns with the given priorities (empty: none) and SOS1 groups, no rows and
     /// no objective: the fixture of the heuristics' and branching's unit tests.
     pub(crate) fn binaries_for_tests(n: usize, priority: Vec<i32>, groups: Vec<Sos>) -> Problem {

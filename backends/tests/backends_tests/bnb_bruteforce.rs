@@ -10,12 +10,17 @@ use crate::bnb_common::{close, enumerate, random_instance};
 use mico_backends::{solve_model, BackendKind, SolveOptions, Status};
 use mico_dsl::{lower, LowerError, LowerOptions};
 
-/// Solves instance `seed` with `opts` and compares with the enumeration. Returns the status.
-fn check_instance(seed: u64, opts: &SolveOptions) -> Status {
+/// Instance `seed`: at most 10 binaries and 4 continuous columns, sizes drawn from the seed.
+fn seeded_instance(seed: u64) -> bnb_common::Instance {
     let mut rng = bnb_common::Rng::new(seed ^ 0xABCD);
     let nb = 1 + rng.below(10);
     let nc = 1 + rng.below(4);
-    let inst = random_instance(seed, nb, nc, 0.15);
+    random_instance(seed, nb, nc, 0.15)
+}
+
+/// Solves instance `seed` with `opts` and compares with the enumeration. Returns the status.
+fn check_instance(seed: u64, opts: &SolveOptions) -> Status {
+    let inst = seeded_instance(seed);
     let m = &inst.model;
     let expected = match lower(m, &LowerOptions::plain()) {
         Ok(l) => enumerate(&l.form).map(|v| l.form.user_objective(v)),
@@ -92,10 +97,7 @@ fn reduced_cost_tightening_keeps_every_optimum_and_fires() {
     for seed in 300..420u64 {
         check_instance(seed, &off);
         check_instance(seed, &on);
-        let mut rng = bnb_common::Rng::new(seed ^ 0xABCD);
-        let nb = 1 + rng.below(10);
-        let nc = 1 + rng.below(4);
-        let inst = random_instance(seed, nb, nc, 0.15);
+        let inst = seeded_instance(seed);
         let r = solve_model(&inst.model, BackendKind::Bnb, &LowerOptions::default(), &on).unwrap();
         let n = reduced_cost_fixings(&r.notes).unwrap_or(0);
         fixings += n;
@@ -113,10 +115,7 @@ fn with_a_large_gap_the_bound_stays_below_the_enumerated_optimum() {
     let opts = SolveOptions { rel_gap: 0.3, ..SolveOptions::default() };
     let mut tightened = 0;
     for seed in 420..560u64 {
-        let mut rng = bnb_common::Rng::new(seed ^ 0xABCD);
-        let nb = 1 + rng.below(10);
-        let nc = 1 + rng.below(4);
-        let inst = random_instance(seed, nb, nc, 0.15);
+        let inst = seeded_instance(seed);
         let Ok(l) = lower(&inst.model, &LowerOptions::plain()) else { continue };
         let Some(best) = enumerate(&l.form).map(|v| l.form.user_objective(v)) else { continue };
         let r = solve_model(&inst.model, BackendKind::Bnb, &LowerOptions::default(), &opts).unwrap();
@@ -138,4 +137,41 @@ fn with_a_large_gap_the_bound_stays_below_the_enumerated_optimum() {
         tightened += u64::from(reduced_cost_fixings(&r.notes).unwrap_or(0) > 0);
     }
     assert!(tightened >= 5, "the tightening fired on {tightened} instances");
+}
+
+/// The counts of a report's `root probing:` note: (binaries fixed, bound changes); `None`
+/// without the note (probing off, or the problem decided before it).
+fn probing_counts(notes: &[String]) -> Option<(u64, u64)> {
+    let note = notes.iter().find_map(|n| n.strip_prefix("root probing: "))?;
+    let count = |after: &str| -> u64 {
+        let head = note.split(after).next().expect("the field");
+        head.rsplit(' ').next().and_then(|w| w.parse().ok()).expect("a count")
+    };
+    Some((count(" binary(ies) fixed"), count(" bound change(s)")))
+}
+
+#[test]
+fn root_probing_keeps_every_optimum_and_fires() {
+    // both settings against the enumeration; probing must fix or narrow something on some
+    // instances (and prove some infeasible), or this test would not exercise it
+    let on = SolveOptions::default();
+    assert!(on.bnb.probing, "on by default");
+    let mut off = SolveOptions::default();
+    off.bnb.probing = false;
+    let (mut fixed, mut tightened, mut proved) = (0, 0, 0);
+    for seed in 560..650u64 {
+        let status_off = check_instance(seed, &off);
+        let status_on = check_instance(seed, &on);
+        assert_eq!(status_off, status_on, "seed {seed}");
+        let inst = seeded_instance(seed);
+        let r = solve_model(&inst.model, BackendKind::Bnb, &LowerOptions::default(), &on).unwrap();
+        if let Some((f, t)) = probing_counts(&r.notes) {
+            fixed += u64::from(f > 0);
+            tightened += u64::from(t > 0);
+        }
+        proved += u64::from(r.notes.iter().any(|n| n.starts_with("infeasible by root probing")));
+        let r_off = solve_model(&inst.model, BackendKind::Bnb, &LowerOptions::default(), &off).unwrap();
+        assert!(r_off.notes.iter().all(|n| !n.contains("root probing")), "off: no note");
+    }
+    assert!(fixed >= 5 && tightened >= 5 && proved >= 1, "fixed on {fixed}, tightened on {tightened}, proved {proved}");
 }
