@@ -6,10 +6,12 @@
 //! 2. they are fixed one after another, the most decided first (the relaxation's largest value
 //!    in a group, the smallest distance to an integer for a column), each to its best choice
 //!    that bound propagation does not refute; the next choices are tried in order when it does.
-//!    A decision already fixed by earlier propagation is skipped;
+//!    A decision already fixed by earlier propagation is skipped. When a decision has no choice
+//!    left, the fixing steps back to the decision before and takes its next choice (depth first,
+//!    at most [`MAX_BACKTRACKS`] steps back per level);
 //! 3. **one** relaxation is solved over the new box, and the next level starts from its point.
 //!
-//! It stops without a point when a decision has no choice left, when a relaxation is
+//! It stops without a point when a level's decisions cannot all be settled, when a relaxation is
 //! infeasible (or unusable), or when its bound reaches the cutoff. After the last level the
 //! point is completed like any other ([`Worker::complete_point`]).
 //!
@@ -22,6 +24,7 @@
 
 use super::evaluate::{BoxResult, Candidate, Shared, Worker};
 use super::heuristics::{column_choices, MAX_DIVE_SOLVES};
+use super::presolve::Propagator;
 use super::problem::Problem;
 
 /// What a decision chooses among.
@@ -103,56 +106,83 @@ fn open_levels(p: &Problem, lb: &[f64], ub: &[f64]) -> Vec<i32> {
     levels
 }
 
-impl Worker {
-    /// Fixes the decisions in order, each to its first choice that propagation accepts
-    /// (see the module documentation). Returns whether anything was fixed, or `None` when a
-    /// decision has no choice left.
-    fn fix_by_propagation(
-        &mut self,
-        p: &Problem,
-        decisions: Vec<Decision>,
-        lb: &mut [f64],
-        ub: &mut [f64],
-        x: &[f64],
-    ) -> Option<bool> {
-        let mut fixed = false;
-        for d in decisions {
-            let mut settled = false;
-            let choices = match d.choices {
-                Choices::Group(c) => c,
-                Choices::Column(j) => column_choices(x[j], lb[j], ub[j]).into_iter().map(|v| vec![(j, v)]).collect(),
-            };
-            for fix in choices {
-                if fix.iter().any(|&(k, v)| v < lb[k] || v > ub[k]) {
-                    continue;
-                }
-                if fix.iter().all(|&(k, v)| lb[k] == v && ub[k] == v) {
-                    // already implied by an earlier fixing
-                    settled = true;
-                    break;
-                }
-                let mut tlb = lb.to_vec();
-                let mut tub = ub.to_vec();
-                for &(k, v) in &fix {
-                    tlb[k] = v;
-                    tub[k] = v;
-                }
-                let cols: Vec<usize> = fix.iter().map(|f| f.0).collect();
-                if self.prop.run(p, &mut tlb, &mut tub, Some(&cols)).is_ok() {
-                    lb.copy_from_slice(&tlb);
-                    ub.copy_from_slice(&tub);
-                    fixed = true;
-                    settled = true;
-                    break;
-                }
+/// Largest number of steps back the level dive's fixing takes in one level (each costs one
+/// propagation, no relaxation). With root probing the 2-finger rotation's first level had a
+/// decision with no choice left after the earlier ones; stepping back finds the level dive's point
+/// there (38 relaxations in all instead of 52) and on the 2-finger block pivot (48 instead of 65).
+/// 4 steps sufficed on the rotation, 32 on the block pivot; 64 and 256 changed nothing more
+/// (BENCHMARKS.md, "Root probing").
+pub(crate) const MAX_BACKTRACKS: usize = 32;
+
+/// Fixes the decisions in order, each to its first choice that propagation accepts (see the
+/// module documentation), depth first: a decision with no choice left sends the fixing back to
+/// the one before, which takes its next choice, at most [`MAX_BACKTRACKS`] times in all. Returns
+/// whether anything was fixed, or `None` when the decisions cannot all be settled.
+fn fix_by_propagation(
+    prop: &mut Propagator,
+    p: &Problem,
+    decisions: &[Decision],
+    lb: &mut [f64],
+    ub: &mut [f64],
+    x: &[f64],
+) -> Option<bool> {
+    let mut fixed = false;
+    let mut backtracks = 0usize;
+    // per decision settled: the box before it and the index of the choice it took
+    let mut trail: Vec<(Vec<f64>, Vec<f64>, usize)> = Vec::with_capacity(decisions.len());
+    let (mut i, mut first_choice) = (0usize, 0usize);
+    while i < decisions.len() {
+        let choices: Vec<Vec<(usize, f64)>> = match &decisions[i].choices {
+            Choices::Group(c) => c.clone(),
+            Choices::Column(j) => column_choices(x[*j], lb[*j], ub[*j]).into_iter().map(|v| vec![(*j, v)]).collect(),
+        };
+        // (the choice's index, its propagated box; `None` when earlier fixings imply it)
+        let mut taken: Option<(usize, Option<(Vec<f64>, Vec<f64>)>)> = None;
+        for (c, fix) in choices.iter().enumerate().skip(first_choice) {
+            if fix.iter().any(|&(k, v)| v < lb[k] || v > ub[k]) {
+                continue;
             }
-            if !settled {
-                return None;
+            if fix.iter().all(|&(k, v)| lb[k] == v && ub[k] == v) {
+                taken = Some((c, None));
+                break;
+            }
+            let (mut tlb, mut tub) = (lb.to_vec(), ub.to_vec());
+            for &(k, v) in fix {
+                tlb[k] = v;
+                tub[k] = v;
+            }
+            let cols: Vec<usize> = fix.iter().map(|f| f.0).collect();
+            if prop.run(p, &mut tlb, &mut tub, Some(&cols)).is_ok() {
+                taken = Some((c, Some((tlb, tub))));
+                break;
             }
         }
-        Some(fixed)
+        if let Some((c, new_box)) = taken {
+            trail.push((lb.to_vec(), ub.to_vec(), c));
+            if let Some((tlb, tub)) = new_box {
+                lb.copy_from_slice(&tlb);
+                ub.copy_from_slice(&tub);
+                fixed = true;
+            }
+            i += 1;
+            first_choice = 0;
+        } else {
+            // no choice left: back to the decision before, at its next choice
+            let (plb, pub_, c) = trail.pop()?;
+            if backtracks >= MAX_BACKTRACKS {
+                return None;
+            }
+            backtracks += 1;
+            lb.copy_from_slice(&plb);
+            ub.copy_from_slice(&pub_);
+            i -= 1;
+            first_choice = c + 1;
+        }
     }
+    Some(fixed)
+}
 
+impl Worker {
     /// The level dive from the root's box `lb`/`ub` and relaxation point `x` (see the module
     /// documentation); stops once a relaxation's bound reaches `cutoff`.
     pub fn level_dive(
@@ -171,7 +201,7 @@ impl Worker {
         let (mut solves, mut pending) = (0usize, false);
         for (k, &level) in levels.iter().enumerate() {
             let decisions = level_decisions(p, level, &lb, &ub, &x);
-            let Some(fixed) = self.fix_by_propagation(p, decisions, &mut lb, &mut ub, &x) else {
+            let Some(fixed) = fix_by_propagation(&mut self.prop, p, &decisions, &mut lb, &mut ub, &x) else {
                 return Ok(None);
             };
             pending |= fixed;
@@ -199,8 +229,48 @@ impl Worker {
 
 #[cfg(test)]
 mod tests {
-    use super::super::problem::Sos;
+    use super::super::problem::{Sos, SparseRow};
     use super::*;
+
+    /// Exactly-one groups A = {0, 1}, B = {2, 3}, C = {4, 5}, and rows `x_a + x_b + x_c ≤ 2`
+    /// for A's members `a` in `conflicting` and every `b` of B and `c` of C: with such an `a` at
+    /// 1, either member of B at 1 leaves C no member, which propagation sees only once B is fixed.
+    fn three_groups(conflicting: &[usize]) -> Problem {
+        let groups = (0..3).map(|g| Sos { cols: vec![2 * g, 2 * g + 1], exactly_one: true }).collect();
+        let mut rows = Vec::new();
+        for &a in conflicting {
+            for b in [2, 3] {
+                for c in [4, 5] {
+                    rows.push(SparseRow { coeffs: vec![(a, 1.0), (b, 1.0), (c, 1.0)], lb: f64::NEG_INFINITY, ub: 2.0 });
+                }
+            }
+        }
+        Problem::rows_for_tests(6, &[0, 1, 2, 3, 4, 5], rows, groups, vec![0.0; 6], vec![1.0; 6])
+    }
+
+    #[test]
+    fn a_decision_with_no_choice_left_sends_the_fixing_back_one_decision() {
+        // A is the most decided (0.9 on column 0), then B (0.6 on column 2), then C
+        let x = [0.9, 0.1, 0.6, 0.4, 0.5, 0.5];
+        let p = three_groups(&[0]);
+        let decisions = level_decisions(&p, 0, &p.lb, &p.ub, &x);
+        assert_eq!(decisions.len(), 3, "{decisions:?}");
+        let mut prop = Propagator::new(&p, 1e-9);
+        let (mut lb, mut ub) = (p.lb.clone(), p.ub.clone());
+        // column 0 passes propagation on its own; B then has no choice left, so A steps to
+        // column 1, and B and C take their first choices
+        let mut probe = (lb.clone(), ub.clone());
+        probe.0[0] = 1.0;
+        assert!(prop.run(&p, &mut probe.0, &mut probe.1, Some(&[0])).is_ok());
+        assert_eq!(fix_by_propagation(&mut prop, &p, &decisions, &mut lb, &mut ub, &x), Some(true));
+        assert_eq!(lb, vec![0.0, 1.0, 1.0, 0.0, 1.0, 0.0]);
+        assert_eq!(ub, lb);
+        // when both members of A conflict, stepping back runs out of choices
+        let p = three_groups(&[0, 1]);
+        let (mut lb, mut ub) = (p.lb.clone(), p.ub.clone());
+        let mut prop = Propagator::new(&p, 1e-9);
+        assert_eq!(fix_by_propagation(&mut prop, &p, &decisions, &mut lb, &mut ub, &x), None);
+    }
 
     #[test]
     fn decisions_are_groups_of_the_level_then_its_columns_most_decided_first() {

@@ -70,7 +70,10 @@
 //!   0.5/0.5 between two facets; the fractional dive took 27 relaxations to its optimal plan
 //!   (when it fixed only columns within 1e-3 of an integer with its pick), the level dive
 //!   takes 3, and the lift is decided in 0.10 s instead of 0.45 s (medians of 5, BENCHMARKS.md,
-//!   "The level dive"). Where it finds nothing it costs at most one relaxation per level.
+//!   "The level dive"). Where it finds nothing it costs at most one relaxation per level. A
+//!   decision whose every choice propagation refutes sends the fixing back to the decision
+//!   before (at most `MAX_BACKTRACKS` = 32 times per level, propagations only): after root
+//!   probing that is what lets it find its point on the 2-finger rotation and block pivot.
 //! - **The root's fractional dive only when the level dive found nothing**
 //!   ([`crate::BnbSettings::dive_after_level_dive`], off by default). On the planner's scenes
 //!   the fractional dive took 24–68% of the search, and after a level dive's point it did not
