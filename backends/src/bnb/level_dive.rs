@@ -114,6 +114,9 @@ fn open_levels(p: &Problem, lb: &[f64], ub: &[f64]) -> Vec<i32> {
 /// (BENCHMARKS.md, "Root probing").
 pub(crate) const MAX_BACKTRACKS: usize = 32;
 
+/// A box: lower and upper bounds.
+type BoundBox = (Vec<f64>, Vec<f64>);
+
 /// Fixes the decisions in order, each to its first choice that propagation accepts (see the
 /// module documentation), depth first: a decision with no choice left sends the fixing back to
 /// the one before, which takes its next choice, at most [`MAX_BACKTRACKS`] times in all. Returns
@@ -137,7 +140,7 @@ fn fix_by_propagation(
             Choices::Column(j) => column_choices(x[*j], lb[*j], ub[*j]).into_iter().map(|v| vec![(*j, v)]).collect(),
         };
         // (the choice's index, its propagated box; `None` when earlier fixings imply it)
-        let mut taken: Option<(usize, Option<(Vec<f64>, Vec<f64>)>)> = None;
+        let mut taken: Option<(usize, Option<BoundBox>)> = None;
         for (c, fix) in choices.iter().enumerate().skip(first_choice) {
             if fix.iter().any(|&(k, v)| v < lb[k] || v > ub[k]) {
                 continue;
