@@ -121,6 +121,13 @@ pub struct BnbSettings {
     /// without it (0.77 s against 1.35 s; BENCHMARKS.md). Dives deeper in the tree are not
     /// affected.
     pub dive_after_level_dive: bool,
+    /// When the level dive's point lost more bound in its last level than in all the levels
+    /// before it (the last level's decisions were ties the relaxation could not settle), run the
+    /// fractional dive over that level again, from the box and point before it, and keep the
+    /// better point (see the backend's documentation). On the planner's 2-finger rotation it
+    /// finds the optimum at the root, and the tree takes 15 nodes instead of 30 (in the same
+    /// time: the dive costs what the nodes saved; BENCHMARKS.md, "Coefficient tightening").
+    pub last_level_dive: bool,
     /// Narrow each node's open integer columns by their reduced costs against the incumbent
     /// (the reduced-cost fixing of MILP solvers, from the node's Lagrangian bound; see the
     /// backend's documentation): the same optimum, fewer nodes.
@@ -131,6 +138,11 @@ pub struct BnbSettings {
     /// tighter root box. On the planner's scenes the trees shrink (the tool pivot 71 → 23 nodes,
     /// the triangle 57 → 13; BENCHMARKS.md, "Root probing").
     pub probing: bool,
+    /// Shrink the binary coefficients of one-sided rows to the root box (after propagation and
+    /// probing): a big-M row `x − M·z ≤ 0` whose `x` the root box bounds by `U < M` becomes
+    /// `x − U·z ≤ 0` (see the backend's documentation). The same integer-feasible points, a
+    /// tighter relaxation.
+    pub coefficient_tightening: bool,
 }
 
 impl Default for BnbSettings {
@@ -148,8 +160,10 @@ impl Default for BnbSettings {
             perspective: true,
             level_dive: true,
             dive_after_level_dive: false,
+            last_level_dive: true,
             reduced_cost_tightening: true,
             probing: true,
+            coefficient_tightening: true,
         }
     }
 }

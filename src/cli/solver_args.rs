@@ -30,7 +30,8 @@ pub struct SolverArgs {
 }
 
 /// `--reduced-costs`, `--strong-branching-candidates`, `--strong-branching-iterations`,
-/// `--adaptive-strong-branching`, `--dive-after-level-dive`, `--probing`: the `bnb` settings a user can
+/// `--adaptive-strong-branching`, `--dive-after-level-dive`, `--last-level-dive`, `--probing`,
+/// `--coefficient-tightening`: the `bnb` settings a user can
 /// change from the command line (shared by `solve`, `mps` and `bench`). A flag left out keeps the default of the context:
 /// the planner's (`PlanOptions::default().solve.bnb`, i.e.
 /// [`mico::contact::planner::planner_bnb_settings`]) for a scene, the library's for an MPS file.
@@ -57,10 +58,18 @@ pub struct BnbArgs {
     /// `off`; with `off` it runs only when the level dive found none) [default: off]
     #[arg(long, value_parser = super::solve::parse_on_off, action = clap::ArgAction::Set)]
     pub dive_after_level_dive: Option<bool>,
+    /// `bnb`: when the level dive's last level lost more bound than the levels before it, run
+    /// the fractional dive over that level again (`on` or `off`) [default: on]
+    #[arg(long, value_parser = super::solve::parse_on_off, action = clap::ArgAction::Set)]
+    pub last_level_dive: Option<bool>,
     /// `bnb`: probe every open binary at the root, each value bound-propagated on its own (`on`
     /// or `off`; the same optimum either way) [default: on]
     #[arg(long, value_parser = super::solve::parse_on_off, action = clap::ArgAction::Set)]
     pub probing: Option<bool>,
+    /// `bnb`: shrink the binary coefficients of one-sided rows (big-M rows) to the root box
+    /// after probing (`on` or `off`; the same optimum either way) [default: on]
+    #[arg(long, value_parser = super::solve::parse_on_off, action = clap::ArgAction::Set)]
+    pub coefficient_tightening: Option<bool>,
 }
 
 impl BnbArgs {
@@ -79,7 +88,9 @@ impl BnbArgs {
             },
             adaptive_strong_branching: self.adaptive_strong_branching.unwrap_or(defaults.adaptive_strong_branching),
             dive_after_level_dive: self.dive_after_level_dive.unwrap_or(defaults.dive_after_level_dive),
+            last_level_dive: self.last_level_dive.unwrap_or(defaults.last_level_dive),
             probing: self.probing.unwrap_or(defaults.probing),
+            coefficient_tightening: self.coefficient_tightening.unwrap_or(defaults.coefficient_tightening),
             ..defaults
         }
     }
@@ -102,10 +113,12 @@ impl BnbArgs {
             )
         };
         format!(
-            "bnb: root probing {}, reduced-cost tightening {}, {strong}, root dive after a level dive's point {}",
+            "bnb: root probing {}, coefficient tightening {}, reduced-cost tightening {}, {strong}, root dive after a level dive's point {}, last-level dive {}",
             on_off(s.probing),
+            on_off(s.coefficient_tightening),
             on_off(s.reduced_cost_tightening),
-            on_off(s.dive_after_level_dive)
+            on_off(s.dive_after_level_dive),
+            on_off(s.last_level_dive)
         )
     }
 }

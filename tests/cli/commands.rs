@@ -406,7 +406,7 @@ fn reduced_costs_flag_reaches_bnb_and_verbose_prints_its_note() {
     assert!(
         o.status.success()
             && table.contains(
-                "bnb: root probing on, reduced-cost tightening off, no strong branching, root dive after a level dive's point off"
+                "bnb: root probing on, coefficient tightening on, reduced-cost tightening off, no strong branching, root dive after a level dive's point off, last-level dive on"
             ),
         "{table}"
     );
@@ -490,12 +490,15 @@ fn strong_branching_iterations_flag_caps_the_strong_branching_solves() {
         return;
     }
     let scene = root().join("contact/scenes/block_slide_1f.toml").display().to_string();
-    // strong branching is off by default on a scene, so it is asked for
+    // strong branching is off by default on a scene, so it is asked for; without coefficient
+    // tightening, which decides this scene at the root (no node left to strong-branch)
     let capped = |cap: &str| -> (u64, u64) {
         let flags = [
             "--strong-branching-candidates",
             "8",
             "--adaptive-strong-branching",
+            "off",
+            "--coefficient-tightening",
             "off",
             "--strong-branching-iterations",
             cap,
@@ -606,27 +609,27 @@ fn tightening_before_a_plain_solve_narrows_the_factors_and_keeps_a_relaxation() 
     assert!(tightened <= verified_cost + tol, "still a relaxation: {tightened} against the verified {verified_cost}");
 }
 
-#[test]
-fn root_probing_is_on_by_default_and_keeps_the_optimum() {
-    if !mico::backends::BackendKind::Bnb.is_compiled() {
-        return;
-    }
-    // the curved push: probing fixes binaries at the root, and the tree shrinks
-    let scene = root().join("contact/scenes/transverse_push_curve_1f.toml").display().to_string();
-    let run = |flag: Option<&str>| -> (String, f64, u64) {
+/// `mico solve <scene> --backend bnb --verbose` without `--<flag>`, with `on` and with `off`:
+/// the default is `on` (the same optimum and tree); `on` prints the note `note`, whose `count` is
+/// positive, and `off` none; `off` keeps the optimum with a larger tree; a value other than
+/// `on`/`off` is an error naming the flag.
+fn check_bnb_on_off_flag(scene: &str, flag: &str, note: &str, count: impl Fn(&str) -> u64) {
+    let scene = root().join(format!("contact/scenes/{scene}.toml")).display().to_string();
+    let option = format!("--{flag}");
+    let run = |value: Option<&str>| -> (String, f64, u64) {
         let mut args = vec!["solve", &scene, "--backend", "bnb", "--time-limit", "60", "--verbose"];
-        if let Some(f) = flag {
-            args.extend_from_slice(&["--probing", f]);
+        if let Some(v) = value {
+            args.extend_from_slice(&[&option, v]);
         }
         let o = mico(&args);
         let stdout = String::from_utf8_lossy(&o.stdout).into_owned();
-        assert!(o.status.success() && stdout.contains("status     optimal"), "{flag:?}: {stdout}");
+        assert!(o.status.success() && stdout.contains("status     optimal"), "{flag} {value:?}: {stdout}");
         let field = |name: &str| -> f64 {
             stdout
                 .lines()
                 .find_map(|l| l.strip_prefix(name))
                 .and_then(|v| v.trim().parse().ok())
-                .unwrap_or_else(|| panic!("{flag:?}: no {name}: {stdout}"))
+                .unwrap_or_else(|| panic!("{flag} {value:?}: no {name}: {stdout}"))
         };
         let (objective, nodes) = (field("objective  "), field("nodes      ") as u64);
         (stdout, objective, nodes)
@@ -634,18 +637,41 @@ fn root_probing_is_on_by_default_and_keeps_the_optimum() {
     let (default, objective, nodes) = run(None);
     let (on, on_objective, on_nodes) = run(Some("on"));
     let (off, off_objective, off_nodes) = run(Some("off"));
-    let fixed = |out: &str| -> u64 {
-        let note =
-            out.lines().find_map(|l| l.strip_prefix("note       root probing: ")).unwrap_or_else(|| panic!("{out}"));
-        let head = note.split(" binary(ies) fixed").next().unwrap_or_default();
-        head.rsplit(' ').next().and_then(|w| w.parse().ok()).unwrap_or_else(|| panic!("{note}"))
+    let prefix = format!("note       {note}");
+    let noted = |out: &str| -> u64 {
+        let text = out.lines().find_map(|l| l.strip_prefix(prefix.as_str())).unwrap_or_else(|| panic!("{out}"));
+        count(text)
     };
-    assert!(fixed(&default) > 0 && fixed(&on) == fixed(&default), "{default}");
-    assert!(!off.contains("root probing"), "{off}");
+    assert!(noted(&default) > 0 && noted(&on) == noted(&default), "{default}");
+    assert!(!off.contains(&prefix), "{off}");
     assert_eq!((objective, nodes), (on_objective, on_nodes), "the default is on");
     let tol = 1e-6 * objective.abs().max(1.0);
     assert!((objective - off_objective).abs() <= tol, "the same optimum: {objective} against {off_objective}");
     assert!(nodes < off_nodes, "a smaller tree: {nodes} nodes against {off_nodes}");
-    let err = fails(&["solve", &scene, "--probing", "sometimes"]);
-    assert!(err.contains("--probing") && err.contains("expected `on` or `off`"), "{err}");
+    let err = fails(&["solve", &scene, &option, "sometimes"]);
+    assert!(err.contains(&option) && err.contains("expected `on` or `off`"), "{err}");
+}
+
+#[test]
+fn root_probing_is_on_by_default_and_keeps_the_optimum() {
+    if !mico::backends::BackendKind::Bnb.is_compiled() {
+        return;
+    }
+    // the curved push: probing fixes binaries at the root, and the tree shrinks
+    check_bnb_on_off_flag("transverse_push_curve_1f", "probing", "root probing: ", |note| {
+        let head = note.split(" binary(ies) fixed").next().unwrap_or_default();
+        head.rsplit(' ').next().and_then(|w| w.parse().ok()).unwrap_or_else(|| panic!("{note}"))
+    });
+}
+
+#[test]
+fn coefficient_tightening_is_on_by_default_and_keeps_the_optimum() {
+    if !mico::backends::BackendKind::Bnb.is_compiled() {
+        return;
+    }
+    // the 1-finger block slide: its big-M rows take the root box's bounds, and the root then
+    // decides it (1 node against 3 without; BENCHMARKS.md, "Coefficient tightening")
+    check_bnb_on_off_flag("block_slide_1f", "coefficient-tightening", "coefficient tightening: ", |note| {
+        note.split(' ').next().and_then(|w| w.parse().ok()).unwrap_or_else(|| panic!("{note}"))
+    });
 }

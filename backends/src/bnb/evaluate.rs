@@ -155,6 +155,11 @@ pub(crate) struct EvalStats {
     pub reduced_cost_resolves: u64,
     /// Fractional dives not run because the level dive had found a point.
     pub dives_skipped: u64,
+    /// Level dives whose last level lost more bound than the levels before it, so that the
+    /// fractional dive ran over it again.
+    pub last_level_dives: u64,
+    /// Of those, the dives that improved the level dive's point.
+    pub last_level_dive_points: u64,
 }
 
 impl EvalStats {
@@ -174,6 +179,8 @@ impl EvalStats {
         self.reduced_cost_fixings += o.reduced_cost_fixings;
         self.reduced_cost_resolves += o.reduced_cost_resolves;
         self.dives_skipped += o.dives_skipped;
+        self.last_level_dives += o.last_level_dives;
+        self.last_level_dive_points += o.last_level_dive_points;
     }
 }
 
@@ -495,7 +502,7 @@ impl Worker {
             }
             let mut level_found = false;
             if plan.level_dive && !sh.tol.prunes(node_bound, cutoff) {
-                if let Some(c) = self.level_dive(sh, &lb, &ub, &x, cutoff)? {
+                if let Some(c) = self.level_dive(sh, &lb, &ub, &x, node_bound, cutoff)? {
                     cutoff = cutoff.min(c.value);
                     out.candidates.push(c);
                     level_found = true;

@@ -15,6 +15,13 @@
 //! infeasible (or unusable), or when its bound reaches the cutoff. After the last level the
 //! point is completed like any other ([`Worker::complete_point`]).
 //!
+//! The last level: when the point lost more bound in the last level than in all the levels
+//! before it ([`crate::BnbSettings::last_level_dive`]), the last level's decisions are what went
+//! wrong (choices the relaxation's values could not tell apart, such as the McCormick cells on
+//! either side of a lever at a cell's edge): the fractional dive settles that level again, one column per relaxation, from
+//! the box and point before it, and the better point is kept. When the earlier levels lost
+//! more, the point's gap is theirs, and a dive over the last level would only cost relaxations.
+//!
 //! Why: the relaxation of a contact model may split a finger evenly between facets (0.5/0.5 on
 //! the 2-finger block lift, every step), which the fractional dive resolves one column per
 //! relaxation (27 relaxations there, when its steps fixed only columns within 1e-3 of an
@@ -186,14 +193,16 @@ fn fix_by_propagation(
 }
 
 impl Worker {
-    /// The level dive from the root's box `lb`/`ub` and relaxation point `x` (see the module
-    /// documentation); stops once a relaxation's bound reaches `cutoff`.
+    /// The level dive from the root's box `lb`/`ub`, relaxation point `x` and bound
+    /// `node_bound` (see the module documentation); stops once a relaxation's bound reaches
+    /// `cutoff`.
     pub fn level_dive(
         &mut self,
         sh: &Shared,
         lb: &[f64],
         ub: &[f64],
         x: &[f64],
+        node_bound: f64,
         cutoff: f64,
     ) -> Result<Option<Candidate>, String> {
         let p = sh.p;
@@ -202,7 +211,13 @@ impl Worker {
         let mut x = x.to_vec();
         let levels = open_levels(p, &lb, &ub);
         let (mut solves, mut pending) = (0usize, false);
+        // the latest relaxation's bound, and the box, point and bound the last level starts from
+        let mut bound = node_bound;
+        let mut before_last: Option<(BoundBox, Vec<f64>, f64)> = None;
         for (k, &level) in levels.iter().enumerate() {
+            if k + 1 == levels.len() {
+                before_last = Some(((lb.clone(), ub.clone()), x.clone(), bound));
+            }
             let decisions = level_decisions(p, level, &lb, &ub, &x);
             let Some(fixed) = fix_by_propagation(&mut self.prop, p, &decisions, &mut lb, &mut ub, &x) else {
                 return Ok(None);
@@ -217,16 +232,39 @@ impl Worker {
             solves += 1;
             pending = false;
             match self.solve_box(p, &lb, &ub)? {
-                BoxResult::Bounded { bound, x: y, usable: true, .. } => {
-                    if sh.tol.prunes(bound, cutoff) {
+                BoxResult::Bounded { bound: b, x: y, usable: true, .. } => {
+                    if sh.tol.prunes(b, cutoff) {
                         return Ok(None);
                     }
+                    bound = b;
                     x = y;
                 }
                 _ => return Ok(None),
             }
         }
-        self.complete_point(sh, &x, "level dive")
+        let found = self.complete_point(sh, &x, "level dive")?;
+        // the last level lost more bound than the levels before it: the fractional dive settles
+        // that level again from the box and point before it (module documentation)
+        let (Some(c), Some(((blb, bub), bx, before))) = (&found, before_last) else {
+            return Ok(found);
+        };
+        let (lost_last, lost_before) = (c.value - before, before - node_bound);
+        if !sh.settings.last_level_dive
+            || !before.is_finite()
+            || lost_last <= sh.tol.prune_tol(c.value)
+            || lost_last <= lost_before
+        {
+            return Ok(found);
+        }
+        self.stats.last_level_dives += 1;
+        match self.dive(sh, &blb, &bub, &bx, c.value.min(cutoff))? {
+            Some(mut d) if d.value < c.value => {
+                self.stats.last_level_dive_points += 1;
+                d.source = "last-level dive";
+                Ok(Some(d))
+            }
+            _ => Ok(found),
+        }
     }
 }
 

@@ -5,6 +5,7 @@
 //! StandardForm ─► Problem (validated; integer bounds rounded)          problem.rs
 //!              ─► root propagation (rows, exactly-one groups)          presolve.rs
 //!              ─► root probing (each open binary at 0 and at 1)        probing.rs
+//!              ─► binary coefficients shrunk to the root box           coefficients.rs
 //!              ─► on/off squares into perspective cones                perspective.rs
 //!              ─► Search: select a batch of nodes                      search.rs, tree.rs
 //!                   └► per worker: path → propagation → Clarabel QP    evaluate.rs, relaxation.rs
@@ -74,6 +75,12 @@
 //!   decision whose every choice propagation refutes sends the fixing back to the decision
 //!   before (at most `MAX_BACKTRACKS` = 32 times per level, propagations only): after root
 //!   probing that is what lets it find its point on the 2-finger rotation and block pivot.
+//!   When the point lost more bound in the last level than in all the levels before it, the
+//!   fractional dive settles that level again from the box before it
+//!   ([`crate::BnbSettings::last_level_dive`], on by default). On the 2-finger rotation the
+//!   facet level keeps the bound (−1130.24 against the root's −1130.46) and the McCormick cells
+//!   lose 3.3 (−1126.93); the dive finds the optimum −1130.24 at the root, and
+//!   the tree takes 15 nodes instead of 30, in the same time.
 //! - **The root's fractional dive only when the level dive found nothing**
 //!   ([`crate::BnbSettings::dive_after_level_dive`], off by default). On the planner's scenes
 //!   the fractional dive took 24–68% of the search, and after a level dive's point it did not
@@ -103,6 +110,20 @@
 //!   four 1-finger scenes the paper calls infeasible are proved so by probing alone, and the
 //!   fourth (the block pivot) at the root, in 1 node instead of 17 (BENCHMARKS.md, "Root
 //!   probing").
+//! - **Coefficient tightening** ([`crate::BnbSettings::coefficient_tightening`], on by
+//!   default): after probing, each open binary's coefficient in a one-sided row shrinks until the
+//!   row is just redundant, over the root box, at the binary's slack value
+//!   (`coefficients.rs`): a big-M row `x − M·z ≤ 0` whose `x` the root box bounds by `U < M`
+//!   becomes `x − U·z ≤ 0`. The model's M comes from the declared bounds; this one from the
+//!   bounds propagation and probing proved. Every integer point of the root box keeps its
+//!   feasibility, so the optimum is the same. On the planner's scenes it shrinks 11–188
+//!   coefficients per scene; the tool pivot's root bound rises from −242.1 to −170.5 (optimum
+//!   −18.16), the tool slide's and the block slide's reach their optimum (−405.11). `bnb` alone,
+//!   medians of 5: the tool pivot 0.29–0.34 → 0.15 s, the tool slide 0.16 → 0.06–0.09 s, the
+//!   triangle 0.28–0.30 → 0.16 s, the block pivot 0.52 → 0.48 s; on MIPLIB, egout 1282 → 46
+//!   nodes (BENCHMARKS.md, "Coefficient tightening"). A coefficient is not shrunk to under
+//!   `MIN_KEPT` = 1e-6 of itself: rows that held at both values up to rounding got
+//!   coefficients of 1e-9, and leaf relaxations of the triangle with a small cost failed.
 //! - **Strong-branching children capped at 8 interior-point iterations**
 //!   ([`crate::BnbSettings::strong_branching_iterations`]): the bound formula holds for any
 //!   iterate's multipliers, so a capped child is only ranked by a weaker bound. Strong branching
@@ -143,6 +164,7 @@
 
 mod bound;
 mod branching;
+mod coefficients;
 mod evaluate;
 mod heuristics;
 mod level_dive;
@@ -257,6 +279,7 @@ pub fn solve_with_mode(
     } else {
         None
     };
+    let coefficients = opts.bnb.coefficient_tightening.then(|| coefficients::tighten(&mut p, &lb, &ub));
     if opts.bnb.perspective {
         p = perspective::apply(p, form, &mut lb, &mut ub);
     }
@@ -292,6 +315,12 @@ pub fn solve_with_mode(
             st.tightened,
             secs,
             if st.truncated { "; stopped at its work budget" } else { "" }
+        ));
+    }
+    if let Some(st) = coefficients {
+        notes.push(format!(
+            "coefficient tightening: {} binary coefficient(s) in {} row(s) shrunk to the root box",
+            st.coefficients, st.rows
         ));
     }
     let mut nodes = res.nodes;

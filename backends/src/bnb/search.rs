@@ -628,6 +628,12 @@ impl<'a> Search<'a> {
                     .to_string(),
             );
         }
+        if st.last_level_dives > 0 {
+            self.notes.push(format!(
+                "level dive: its last level lost more bound than the levels before it {} time(s), and the fractional dive over that level improved its point {} time(s)",
+                st.last_level_dives, st.last_level_dive_points
+            ));
+        }
         if self.opts.bnb.reduced_cost_tightening {
             self.notes.push(format!(
                 "reduced-cost tightening: {} integer column bound(s) narrowed against the incumbent, {} relaxation(s) solved again for it",

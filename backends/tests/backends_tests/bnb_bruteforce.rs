@@ -175,3 +175,38 @@ fn root_probing_keeps_every_optimum_and_fires() {
     }
     assert!(fixed >= 5 && tightened >= 5 && proved >= 1, "fixed on {fixed}, tightened on {tightened}, proved {proved}");
 }
+
+/// The counts of a report's `coefficient tightening:` note: (coefficients, rows); `None`
+/// without the note.
+fn tightening_counts(notes: &[String]) -> Option<(u64, u64)> {
+    let note = notes.iter().find_map(|n| n.strip_prefix("coefficient tightening: "))?;
+    let mut words = note.split(' ');
+    let coefficients = words.next().and_then(|w| w.parse().ok()).expect("a count");
+    let rows = words.nth(3).and_then(|w| w.parse().ok()).expect("a count");
+    Some((coefficients, rows))
+}
+
+#[test]
+fn coefficient_tightening_keeps_every_optimum_and_fires() {
+    // on and off against the enumeration (optimal values, infeasibility, bounds); the
+    // tightening must change coefficients on some instances, or this test would not exercise it
+    let on = SolveOptions::default();
+    assert!(on.bnb.coefficient_tightening, "on by default");
+    let mut off = SolveOptions::default();
+    off.bnb.coefficient_tightening = false;
+    let mut fired = 0;
+    for seed in 650..740u64 {
+        let status_off = check_instance(seed, &off);
+        let status_on = check_instance(seed, &on);
+        assert_eq!(status_off, status_on, "seed {seed}");
+        let inst = seeded_instance(seed);
+        let r = solve_model(&inst.model, BackendKind::Bnb, &LowerOptions::default(), &on).unwrap();
+        if let Some((coefficients, rows)) = tightening_counts(&r.notes) {
+            assert!(rows <= coefficients, "seed {seed}: {rows} rows for {coefficients} coefficients");
+            fired += u64::from(coefficients > 0);
+        }
+        let r_off = solve_model(&inst.model, BackendKind::Bnb, &LowerOptions::default(), &off).unwrap();
+        assert!(r_off.notes.iter().all(|n| !n.contains("coefficient tightening")), "off: no note");
+    }
+    assert!(fired >= 5, "the tightening changed coefficients on {fired} instances");
+}

@@ -3,7 +3,8 @@
 //! the facets, then the regions, then the McCormick cells, one relaxation per level, and finds
 //! the optimum at the root with far fewer relaxations than the fractional dive. The optimum is
 //! HiGHS's (an independent solver on the MILP with the cost's outer approximation), with the
-//! heuristic on or off, and the plan passes the physics verifier.
+//! heuristic on or off, and the plan passes the physics verifier. The last-level dive
+//! (`BnbSettings::last_level_dive`) finds the 2-finger rotation's optimum at the root.
 
 use crate::common::plan_with_bnb_settings;
 use mico_backends::{BackendKind, BnbSettings, SolveReport};
@@ -53,6 +54,38 @@ fn the_level_dive_decides_the_two_finger_lift_at_the_root() {
     assert!((a - b).abs() <= 1e-6 * a.abs().max(1.0), "with {a}, without {b}");
     if BackendKind::Highs.is_compiled() {
         let h = solve(BackendKind::Highs, true);
+        assert_eq!(h.solution.status, Status::Optimal, "{:?}", h.report.notes);
+        let c = h.solution.objective.unwrap();
+        assert!((a - c).abs() <= 1e-6 * a.abs().max(1.0), "bnb {a}, HiGHS {c}");
+    }
+}
+
+/// The 2-finger in-place rotation: the level dive settles the facets at bound −1130.2406 (the
+/// root's is −1130.46), then loses 3.3 in the McCormick cells, more than the facets lost. The last-level dive settles the cells again one per
+/// relaxation and finds the optimum at the root; without it the tree finds it later (30 nodes
+/// against 15 in a release build, BENCHMARKS.md).
+#[test]
+fn the_last_level_dive_finds_the_rotation_optimum_at_the_root() {
+    if !BackendKind::Bnb.is_compiled() {
+        return;
+    }
+    let settings =
+        |last_level_dive: bool| BnbSettings { last_level_dive, ..mico_contact::planner::planner_bnb_settings() };
+    let on = plan_with_bnb_settings("transverse_rotate_2f", BackendKind::Bnb, settings(true), TIME_LIMIT);
+    let off = plan_with_bnb_settings("transverse_rotate_2f", BackendKind::Bnb, settings(false), TIME_LIMIT);
+    for (name, p) in [("on", &on), ("off", &off)] {
+        assert_eq!(p.solution.status, Status::Optimal, "last-level dive {name}: {:?}", p.report.notes);
+    }
+    assert!(settings(true).coefficient_tightening && mico_contact::planner::planner_bnb_settings().last_level_dive);
+    let fired = |r: &SolveReport| r.notes.iter().any(|n| n.starts_with("level dive: its last level lost more bound"));
+    assert!(fired(&on.report) && found_by(&on.report, "last-level dive"), "{:?}", on.report.notes);
+    assert!(!fired(&off.report) && !found_by(&off.report, "last-level dive"), "{:?}", off.report.notes);
+    let (a, b) = (on.solution.objective.unwrap(), off.solution.objective.unwrap());
+    assert!((a - b).abs() <= 1e-6 * a.abs().max(1.0), "with {a}, without {b}");
+    eprintln!("nodes: last-level dive {}, without {}", on.report.nodes, off.report.nodes);
+    assert!(on.report.nodes < off.report.nodes, "{} nodes against {}", on.report.nodes, off.report.nodes);
+    if BackendKind::Highs.is_compiled() {
+        let h = plan_with_bnb_settings("transverse_rotate_2f", BackendKind::Highs, settings(true), TIME_LIMIT);
         assert_eq!(h.solution.status, Status::Optimal, "{:?}", h.report.notes);
         let c = h.solution.objective.unwrap();
         assert!((a - c).abs() <= 1e-6 * a.abs().max(1.0), "bnb {a}, HiGHS {c}");
