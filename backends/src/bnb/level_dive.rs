@@ -18,9 +18,10 @@
 //! The last level: when the point lost more bound in the last level than in all the levels
 //! before it ([`crate::BnbSettings::last_level_dive`]), the last level's decisions are what went
 //! wrong (choices the relaxation's values could not tell apart, such as the McCormick cells on
-//! either side of a lever at a cell's edge): the fractional dive settles that level again, one column per relaxation, from
-//! the box and point before it, and the better point is kept. When the earlier levels lost
-//! more, the point's gap is theirs, and a dive over the last level would only cost relaxations.
+//! either side of a lever at a cell's edge): the fractional dive settles that level again, one
+//! column per relaxation, from the box and point before it, and the better point is kept. When
+//! the earlier levels lost more, the point's gap is theirs, and a dive over the last level would
+//! only cost relaxations.
 //!
 //! Why: the relaxation of a contact model may split a finger evenly between facets (0.5/0.5 on
 //! the 2-finger block lift, every step), which the fractional dive resolves one column per
