@@ -143,6 +143,13 @@ pub struct BnbSettings {
     /// `x − U·z ≤ 0` (see the backend's documentation). The same integer-feasible points, a
     /// tighter relaxation.
     pub coefficient_tightening: bool,
+    /// Add implied-bound cuts from root probing (`x ≤ u0 + (u1 − u0)·z` and its lower twin, from
+    /// a binary's two probed boxes) where the root relaxation violates them, for at most 3
+    /// rounds of at most 200 cuts (see the backend's documentation). Needs `probing`. Off by
+    /// default: on the planner's scenes it shrinks some trees (the 2-finger block pivot, the
+    /// triangle, the sagittal wall) and grows others (the tool pivot, the transverse wall), and
+    /// no T = 5 scene crosses under 0.2 s (BENCHMARKS.md, "Coefficient tightening").
+    pub implied_bound_cuts: bool,
 }
 
 impl Default for BnbSettings {
@@ -164,6 +171,7 @@ impl Default for BnbSettings {
             reduced_cost_tightening: true,
             probing: true,
             coefficient_tightening: true,
+            implied_bound_cuts: false,
         }
     }
 }

@@ -31,7 +31,7 @@ pub struct SolverArgs {
 
 /// `--reduced-costs`, `--strong-branching-candidates`, `--strong-branching-iterations`,
 /// `--adaptive-strong-branching`, `--dive-after-level-dive`, `--last-level-dive`, `--probing`,
-/// `--coefficient-tightening`: the `bnb` settings a user can
+/// `--coefficient-tightening`, `--implied-bound-cuts`: the `bnb` settings a user can
 /// change from the command line (shared by `solve`, `mps` and `bench`). A flag left out keeps the default of the context:
 /// the planner's (`PlanOptions::default().solve.bnb`, i.e.
 /// [`mico::contact::planner::planner_bnb_settings`]) for a scene, the library's for an MPS file.
@@ -70,6 +70,10 @@ pub struct BnbArgs {
     /// after probing (`on` or `off`; the same optimum either way) [default: on]
     #[arg(long, value_parser = super::solve::parse_on_off, action = clap::ArgAction::Set)]
     pub coefficient_tightening: Option<bool>,
+    /// `bnb`: add the implied-bound cuts of root probing that the root relaxation violates
+    /// (`on` or `off`; the same optimum either way; needs probing) [default: off]
+    #[arg(long, value_parser = super::solve::parse_on_off, action = clap::ArgAction::Set)]
+    pub implied_bound_cuts: Option<bool>,
 }
 
 impl BnbArgs {
@@ -91,6 +95,7 @@ impl BnbArgs {
             last_level_dive: self.last_level_dive.unwrap_or(defaults.last_level_dive),
             probing: self.probing.unwrap_or(defaults.probing),
             coefficient_tightening: self.coefficient_tightening.unwrap_or(defaults.coefficient_tightening),
+            implied_bound_cuts: self.implied_bound_cuts.unwrap_or(defaults.implied_bound_cuts),
             ..defaults
         }
     }
@@ -113,9 +118,10 @@ impl BnbArgs {
             )
         };
         format!(
-            "bnb: root probing {}, coefficient tightening {}, reduced-cost tightening {}, {strong}, root dive after a level dive's point {}, last-level dive {}",
+            "bnb: root probing {}, coefficient tightening {}, implied-bound cuts {}, reduced-cost tightening {}, {strong}, root dive after a level dive's point {}, last-level dive {}",
             on_off(s.probing),
             on_off(s.coefficient_tightening),
+            on_off(s.implied_bound_cuts),
             on_off(s.reduced_cost_tightening),
             on_off(s.dive_after_level_dive),
             on_off(s.last_level_dive)

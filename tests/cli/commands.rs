@@ -406,7 +406,7 @@ fn reduced_costs_flag_reaches_bnb_and_verbose_prints_its_note() {
     assert!(
         o.status.success()
             && table.contains(
-                "bnb: root probing on, coefficient tightening on, reduced-cost tightening off, no strong branching, root dive after a level dive's point off, last-level dive on"
+                "bnb: root probing on, coefficient tightening on, implied-bound cuts off, reduced-cost tightening off, no strong branching, root dive after a level dive's point off, last-level dive on"
             ),
         "{table}"
     );
@@ -674,4 +674,42 @@ fn coefficient_tightening_is_on_by_default_and_keeps_the_optimum() {
     check_bnb_on_off_flag("block_slide_1f", "coefficient-tightening", "coefficient tightening: ", |note| {
         note.split(' ').next().and_then(|w| w.parse().ok()).unwrap_or_else(|| panic!("{note}"))
     });
+}
+
+#[test]
+fn implied_bound_cuts_are_off_by_default_and_keep_the_optimum() {
+    if !mico::backends::BackendKind::Bnb.is_compiled() {
+        return;
+    }
+    // the 2-finger triangle: the cuts the root relaxation violates shrink its tree (3 nodes
+    // against 9 in a release build; BENCHMARKS.md, "Coefficient tightening")
+    let scene = root().join("contact/scenes/triangle_pivot_2f.toml").display().to_string();
+    let run = |extra: &[&str]| -> (String, f64, u64) {
+        let mut args = vec!["solve", &scene, "--backend", "bnb", "--time-limit", "60", "--verbose"];
+        args.extend_from_slice(extra);
+        let o = mico(&args);
+        let stdout = String::from_utf8_lossy(&o.stdout).into_owned();
+        assert!(o.status.success() && stdout.contains("status     optimal"), "{extra:?}: {stdout}");
+        let field = |name: &str| -> f64 {
+            stdout
+                .lines()
+                .find_map(|l| l.strip_prefix(name))
+                .and_then(|v| v.trim().parse().ok())
+                .unwrap_or_else(|| panic!("{extra:?}: no {name}: {stdout}"))
+        };
+        let (objective, nodes) = (field("objective  "), field("nodes      ") as u64);
+        (stdout, objective, nodes)
+    };
+    let (default, objective, nodes) = run(&[]);
+    let (on, on_objective, on_nodes) = run(&["--implied-bound-cuts", "on"]);
+    assert!(!default.contains("implied-bound cuts"), "{default}");
+    let note =
+        on.lines().find_map(|l| l.strip_prefix("note       implied-bound cuts: ")).unwrap_or_else(|| panic!("{on}"));
+    let added: u64 = note.split(' ').nth(4).and_then(|w| w.parse().ok()).unwrap_or_else(|| panic!("{note}"));
+    assert!(added > 0, "{note}");
+    let tol = 1e-6 * objective.abs().max(1.0);
+    assert!((objective - on_objective).abs() <= tol, "the same optimum: {objective} against {on_objective}");
+    assert!(on_nodes < nodes, "a smaller tree: {on_nodes} nodes against {nodes}");
+    let err = fails(&["solve", &scene, "--implied-bound-cuts", "sometimes"]);
+    assert!(err.contains("--implied-bound-cuts") && err.contains("expected `on` or `off`"), "{err}");
 }

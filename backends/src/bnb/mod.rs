@@ -7,6 +7,7 @@
 //!              ─► root probing (each open binary at 0 and at 1)        probing.rs
 //!              ─► binary coefficients shrunk to the root box           coefficients.rs
 //!              ─► on/off squares into perspective cones                perspective.rs
+//!              ─► implied-bound cuts the root relaxation violates (opt-in) implied_bounds.rs
 //!              ─► Search: select a batch of nodes                      search.rs, tree.rs
 //!                   └► per worker: path → propagation → Clarabel QP    evaluate.rs, relaxation.rs
 //!                      → valid dual bound → reduced-cost tightening    bound.rs, reduced_cost.rs
@@ -124,6 +125,14 @@
 //!   nodes (BENCHMARKS.md, "Coefficient tightening"). A coefficient is not shrunk to under
 //!   `MIN_KEPT` = 1e-6 of itself: rows that held at both values up to rounding got
 //!   coefficients of 1e-9, and leaf relaxations of the triangle with a small cost failed.
+//! - **Implied-bound cuts** ([`crate::BnbSettings::implied_bound_cuts`], off by default):
+//!   probing's two boxes of a binary `z` give `x ≤ u0 + (u1 − u0)·z` and `x ≥ l0 + (l1 − l0)·z`
+//!   for every continuous column whose ends differ (`implied_bounds.rs`); the root relaxation is
+//!   solved and the ones it violates are added, at most 200 per round for at most 3 rounds. On
+//!   the planner's scenes this shrinks some trees (the 2-finger block pivot 43 → 27 nodes, the
+//!   rotation 15 → 7, the triangle 9 → 3, the sagittal wall at T = 10 884 → 316) and grows others
+//!   (the tool pivot 17 → 23 nodes, 0.14 → 0.41 s; the transverse wall 441 → 682), so it is off
+//!   (BENCHMARKS.md, "Coefficient tightening").
 //! - **Strong-branching children capped at 8 interior-point iterations**
 //!   ([`crate::BnbSettings::strong_branching_iterations`]): the bound formula holds for any
 //!   iterate's multipliers, so a capped child is only ranked by a weaker bound. Strong branching
@@ -167,6 +176,7 @@ mod branching;
 mod coefficients;
 mod evaluate;
 mod heuristics;
+mod implied_bounds;
 mod level_dive;
 mod log;
 mod parallel;
@@ -258,9 +268,10 @@ pub fn solve_with_mode(
         r.seconds = start.elapsed().as_secs_f64();
         return Ok(r);
     }
+    let mut implied = (opts.bnb.implied_bound_cuts && opts.bnb.probing).then(implied_bounds::Candidates::default);
     let probing = if opts.bnb.probing {
         let probe_start = Instant::now();
-        match probing::probe(&p, &mut prop, &mut lb, &mut ub) {
+        match probing::probe(&p, &mut prop, &mut lb, &mut ub, implied.as_mut()) {
             Ok(stats) => Some((stats, probe_start.elapsed().as_secs_f64())),
             Err(e) => {
                 let why = match e.column {
@@ -283,6 +294,16 @@ pub fn solve_with_mode(
     if opts.bnb.perspective {
         p = perspective::apply(p, form, &mut lb, &mut ub);
     }
+    let separation = match implied {
+        Some(candidates) => {
+            let deadline = opts.time_limit.map(|d| start + d);
+            let stopper = relaxation::Stopper::new(deadline, opts.interrupt.clone());
+            let sep_start = Instant::now();
+            let st = implied_bounds::separate(&mut p, candidates, &lb, &ub, stopper).map_err(solver_error)?;
+            Some((st, sep_start.elapsed().as_secs_f64()))
+        }
+        None => None,
+    };
     let sign = match form.sense {
         Sense::Minimize => 1.0,
         Sense::Maximize => -1.0,
@@ -315,6 +336,16 @@ pub fn solve_with_mode(
             st.tightened,
             secs,
             if st.truncated { "; stopped at its work budget" } else { "" }
+        ));
+    }
+    if let Some((st, secs)) = separation {
+        let values = match st.values {
+            Some((a, b)) => format!(", root relaxation {a:.6e} -> {b:.6e}"),
+            None => String::new(),
+        };
+        notes.push(format!(
+            "implied-bound cuts: {} candidate(s) from probing, {} added in {} root relaxation(s){values}, {secs:.3} s",
+            st.candidates, st.added, st.rounds
         ));
     }
     if let Some(st) = coefficients {

@@ -21,6 +21,7 @@
 //! to 161 bound changes (the triangle), and the trees shrink: the tool pivot from 71 to 23 nodes,
 //! the triangle from 57 to 13 (BENCHMARKS.md, "Root probing").
 
+use super::implied_bounds::Candidates;
 use super::presolve::{Infeasible, Propagator};
 use super::problem::Problem;
 
@@ -61,13 +62,15 @@ pub(crate) struct ProbingStats {
 }
 
 /// Probes the open binaries of `p` over the (already propagated) box `lb`/`ub`, narrowing it
-/// in place. `Err` proves the problem infeasible: both values of the binary it names fail
-/// propagation, or the narrowed box does.
+/// in place, and records in `implied` (when given) the implied-bound cuts of every binary both
+/// of whose values hold. `Err` proves the problem infeasible: both values of the binary it
+/// names fail propagation, or the narrowed box does.
 pub(crate) fn probe(
     p: &Problem,
     prop: &mut Propagator,
     lb: &mut [f64],
     ub: &mut [f64],
+    mut implied: Option<&mut Candidates>,
 ) -> Result<ProbingStats, ProbingInfeasible> {
     let mut stats = ProbingStats::default();
     let (mut l0, mut u0) = (lb.to_vec(), ub.to_vec());
@@ -112,6 +115,9 @@ pub(crate) fn probe(
                     changed = true;
                 }
                 (true, true) => {
+                    if let Some(c) = implied.as_deref_mut() {
+                        c.record(p, j, (&l0, &u0), (&l1, &u1));
+                    }
                     for k in 0..p.n {
                         let (lo, hi) = (l0[k].min(l1[k]), u0[k].max(u1[k]));
                         if raises(lo, lb[k]) {
@@ -178,7 +184,7 @@ mod tests {
         let p = problem(Vec::new());
         let (mut prop, mut lb, mut ub) = propagated(&p);
         assert!((ub[0] - 8.0).abs() < 1e-6, "propagation alone: the first row at z = 1: {}", ub[0]);
-        let stats = probe(&p, &mut prop, &mut lb, &mut ub).unwrap();
+        let stats = probe(&p, &mut prop, &mut lb, &mut ub, None).unwrap();
         assert!((ub[0] - 4.0).abs() < 1e-6, "the union of x <= 3 and x <= 4: {}", ub[0]);
         assert_eq!((lb[1], ub[1]), (0.0, 1.0), "z stays open");
         assert_eq!(stats.fixed, 0);
@@ -192,7 +198,7 @@ mod tests {
         let mut prop = Propagator::new(&p, 1e-9);
         let (mut lb, mut ub) = (p.lb.clone(), p.ub.clone());
         ub[0] = f64::INFINITY;
-        probe(&p, &mut prop, &mut lb, &mut ub).unwrap();
+        probe(&p, &mut prop, &mut lb, &mut ub, None).unwrap();
         assert!((ub[0] - 4.0).abs() < 1e-6, "{}", ub[0]);
     }
 
@@ -202,7 +208,7 @@ mod tests {
         let p = problem(vec![row(vec![(0, 1.0), (2, 1.0)], 7.0, f64::INFINITY)]);
         let (mut prop, mut lb, mut ub) = propagated(&p);
         assert_eq!((lb[1], ub[1]), (0.0, 1.0), "propagation alone leaves z open");
-        let stats = probe(&p, &mut prop, &mut lb, &mut ub).unwrap();
+        let stats = probe(&p, &mut prop, &mut lb, &mut ub, None).unwrap();
         assert_eq!((lb[1], ub[1]), (1.0, 1.0));
         assert!(ub[0] <= 4.0 + 1e-6 && lb[2] >= 3.0 - 1e-6, "z = 1's box: x <= 4, y >= 3");
         assert_eq!(stats.fixed, 1);
@@ -220,7 +226,7 @@ mod tests {
         let p = Problem::rows_for_tests(3, &[1], rows, vec![], vec![0.0; 3], vec![10.0, 1.0, 10.0]);
         let (mut prop, mut lb, mut ub) = propagated(&p);
         assert_eq!((lb[1], ub[1]), (0.0, 1.0), "propagation alone leaves z open");
-        let stats = probe(&p, &mut prop, &mut lb, &mut ub).unwrap();
+        let stats = probe(&p, &mut prop, &mut lb, &mut ub, None).unwrap();
         assert_eq!((lb[1], ub[1]), (0.0, 0.0));
         assert!(lb.iter().zip(&ub).all(|(l, u)| l <= u), "a consistent box: {lb:?} {ub:?}");
         assert_eq!(stats.fixed, 1);
@@ -233,6 +239,6 @@ mod tests {
         let p = problem(vec![row(vec![(0, 1.0), (2, 1.0)], 7.0, inf), row(vec![(2, 1.0), (1, 6.0)], -inf, 8.0)]);
         let (mut prop, mut lb, mut ub) = propagated(&p);
         assert_eq!((lb[1], ub[1]), (0.0, 1.0), "propagation alone leaves z open");
-        assert_eq!(probe(&p, &mut prop, &mut lb, &mut ub), Err(ProbingInfeasible { column: Some(1) }));
+        assert_eq!(probe(&p, &mut prop, &mut lb, &mut ub, None), Err(ProbingInfeasible { column: Some(1) }));
     }
 }

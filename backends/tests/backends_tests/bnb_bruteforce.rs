@@ -176,37 +176,68 @@ fn root_probing_keeps_every_optimum_and_fires() {
     assert!(fixed >= 5 && tightened >= 5 && proved >= 1, "fixed on {fixed}, tightened on {tightened}, proved {proved}");
 }
 
-/// The counts of a report's `coefficient tightening:` note: (coefficients, rows); `None`
+/// The two counts of a report's note starting with `prefix`: its first word and its fifth
+/// (`N binary coefficient(s) in R row(s)`, `C candidate(s) from probing, A added`); `None`
 /// without the note.
-fn tightening_counts(notes: &[String]) -> Option<(u64, u64)> {
-    let note = notes.iter().find_map(|n| n.strip_prefix("coefficient tightening: "))?;
+fn note_counts(notes: &[String], prefix: &str) -> Option<(u64, u64)> {
+    let note = notes.iter().find_map(|n| n.strip_prefix(prefix))?;
     let mut words = note.split(' ');
-    let coefficients = words.next().and_then(|w| w.parse().ok()).expect("a count");
-    let rows = words.nth(3).and_then(|w| w.parse().ok()).expect("a count");
-    Some((coefficients, rows))
+    let first = words.next().and_then(|w| w.parse().ok()).expect("a count");
+    let fifth = words.nth(3).and_then(|w| w.parse().ok()).expect("a count");
+    Some((first, fifth))
+}
+
+/// Instances `seeds` with `with` and `without` a setting, both against the enumeration (optimal
+/// values, infeasibility, bounds, the same status); `without` prints no note starting with
+/// `prefix`. Returns on how many instances `fired` holds for the counts of `with`'s note.
+fn setting_keeps_every_optimum(
+    seeds: std::ops::Range<u64>,
+    with: &SolveOptions,
+    without: &SolveOptions,
+    prefix: &str,
+    fired: impl Fn(u64, u64) -> bool,
+) -> u64 {
+    let mut count = 0;
+    for seed in seeds {
+        let status_without = check_instance(seed, without);
+        let status_with = check_instance(seed, with);
+        assert_eq!(status_without, status_with, "seed {seed}");
+        let inst = seeded_instance(seed);
+        let r = solve_model(&inst.model, BackendKind::Bnb, &LowerOptions::default(), with).unwrap();
+        if let Some((a, b)) = note_counts(&r.notes, prefix) {
+            count += u64::from(fired(a, b));
+        }
+        let r = solve_model(&inst.model, BackendKind::Bnb, &LowerOptions::default(), without).unwrap();
+        assert!(r.notes.iter().all(|n| !n.starts_with(prefix)), "seed {seed}: a note without the setting");
+    }
+    count
 }
 
 #[test]
 fn coefficient_tightening_keeps_every_optimum_and_fires() {
-    // on and off against the enumeration (optimal values, infeasibility, bounds); the
-    // tightening must change coefficients on some instances, or this test would not exercise it
+    // the tightening must change coefficients on some instances, or this test would not
+    // exercise it
     let on = SolveOptions::default();
     assert!(on.bnb.coefficient_tightening, "on by default");
     let mut off = SolveOptions::default();
     off.bnb.coefficient_tightening = false;
-    let mut fired = 0;
-    for seed in 650..740u64 {
-        let status_off = check_instance(seed, &off);
-        let status_on = check_instance(seed, &on);
-        assert_eq!(status_off, status_on, "seed {seed}");
-        let inst = seeded_instance(seed);
-        let r = solve_model(&inst.model, BackendKind::Bnb, &LowerOptions::default(), &on).unwrap();
-        if let Some((coefficients, rows)) = tightening_counts(&r.notes) {
-            assert!(rows <= coefficients, "seed {seed}: {rows} rows for {coefficients} coefficients");
-            fired += u64::from(coefficients > 0);
-        }
-        let r_off = solve_model(&inst.model, BackendKind::Bnb, &LowerOptions::default(), &off).unwrap();
-        assert!(r_off.notes.iter().all(|n| !n.contains("coefficient tightening")), "off: no note");
-    }
+    let fired = setting_keeps_every_optimum(650..740, &on, &off, "coefficient tightening: ", |coefficients, rows| {
+        assert!(rows <= coefficients, "{rows} rows for {coefficients} coefficients");
+        coefficients > 0
+    });
     assert!(fired >= 5, "the tightening changed coefficients on {fired} instances");
+}
+
+#[test]
+fn implied_bound_cuts_keep_every_optimum_and_fire() {
+    // the separation must add cuts on some instances, or this test would not exercise them
+    let off = SolveOptions::default();
+    assert!(!off.bnb.implied_bound_cuts, "off by default");
+    let mut on = SolveOptions::default();
+    on.bnb.implied_bound_cuts = true;
+    let fired = setting_keeps_every_optimum(740..830, &on, &off, "implied-bound cuts: ", |candidates, added| {
+        assert!(added <= candidates, "{added} cuts from {candidates} candidates");
+        added > 0
+    });
+    assert!(fired >= 5, "cuts were added on {fired} instances");
 }
