@@ -268,10 +268,12 @@ pub fn solve_with_mode(
         r.seconds = start.elapsed().as_secs_f64();
         return Ok(r);
     }
+    // the time limit and the caller's interrupt, for the root's own work before the search
+    let stopper = relaxation::Stopper::new(opts.time_limit.map(|d| start + d), opts.interrupt.clone());
     let mut implied = (opts.bnb.implied_bound_cuts && opts.bnb.probing).then(implied_bounds::Candidates::default);
     let probing = if opts.bnb.probing {
         let probe_start = Instant::now();
-        match probing::probe(&p, &mut prop, &mut lb, &mut ub, implied.as_mut()) {
+        match probing::probe(&p, &mut prop, &mut lb, &mut ub, implied.as_mut(), &stopper) {
             Ok(stats) => Some((stats, probe_start.elapsed().as_secs_f64())),
             Err(e) => {
                 let why = match e.column {
@@ -296,8 +298,6 @@ pub fn solve_with_mode(
     }
     let separation = match implied {
         Some(candidates) => {
-            let deadline = opts.time_limit.map(|d| start + d);
-            let stopper = relaxation::Stopper::new(deadline, opts.interrupt.clone());
             let sep_start = Instant::now();
             let st = implied_bounds::separate(&mut p, candidates, &lb, &ub, stopper).map_err(solver_error)?;
             Some((st, sep_start.elapsed().as_secs_f64()))
@@ -335,7 +335,13 @@ pub fn solve_with_mode(
             st.fixed,
             st.tightened,
             secs,
-            if st.truncated { "; stopped at its work budget" } else { "" }
+            if st.truncated {
+                "; stopped at its work budget"
+            } else if st.stopped {
+                "; stopped at the time limit or by an interrupt"
+            } else {
+                ""
+            }
         ));
     }
     if let Some((st, secs)) = separation {

@@ -24,6 +24,7 @@
 use super::implied_bounds::Candidates;
 use super::presolve::{Infeasible, Propagator};
 use super::problem::Problem;
+use super::relaxation::Stopper;
 
 /// Largest number of probing rounds.
 pub(crate) const MAX_PROBING_ROUNDS: usize = 3;
@@ -59,11 +60,14 @@ pub(crate) struct ProbingStats {
     pub rounds: usize,
     /// Probing stopped at its work budget ([`WORK_BUDGET`]) before its rounds were done.
     pub truncated: bool,
+    /// Probing stopped at the time limit or the caller's interrupt before its rounds were done.
+    pub stopped: bool,
 }
 
 /// Probes the open binaries of `p` over the (already propagated) box `lb`/`ub`, narrowing it
 /// in place, and records in `implied` (when given) the implied-bound cuts of every binary both
-/// of whose values hold. `Err` proves the problem infeasible: both values of the binary it
+/// of whose values hold. Stops early, keeping what it proved, once `stopper` says so (checked
+/// before each binary). `Err` proves the problem infeasible: both values of the binary it
 /// names fail propagation, or the narrowed box does.
 pub(crate) fn probe(
     p: &Problem,
@@ -71,6 +75,7 @@ pub(crate) fn probe(
     lb: &mut [f64],
     ub: &mut [f64],
     mut implied: Option<&mut Candidates>,
+    stopper: &Stopper,
 ) -> Result<ProbingStats, ProbingInfeasible> {
     let mut stats = ProbingStats::default();
     let (mut l0, mut u0) = (lb.to_vec(), ub.to_vec());
@@ -84,8 +89,10 @@ pub(crate) fn probe(
                 continue;
             }
             work += 5 * p.n;
-            if work > WORK_BUDGET {
-                stats.truncated = true;
+            let stopped = stopper.is_stopped();
+            if stopped || work > WORK_BUDGET {
+                stats.stopped = stopped;
+                stats.truncated = !stopped;
                 if changed {
                     prop.run(p, lb, ub, None).map_err(|Infeasible| ProbingInfeasible { column: None })?;
                 }
@@ -184,7 +191,7 @@ mod tests {
         let p = problem(Vec::new());
         let (mut prop, mut lb, mut ub) = propagated(&p);
         assert!((ub[0] - 8.0).abs() < 1e-6, "propagation alone: the first row at z = 1: {}", ub[0]);
-        let stats = probe(&p, &mut prop, &mut lb, &mut ub, None).unwrap();
+        let stats = probe(&p, &mut prop, &mut lb, &mut ub, None, &Stopper::new(None, None)).unwrap();
         assert!((ub[0] - 4.0).abs() < 1e-6, "the union of x <= 3 and x <= 4: {}", ub[0]);
         assert_eq!((lb[1], ub[1]), (0.0, 1.0), "z stays open");
         assert_eq!(stats.fixed, 0);
@@ -198,7 +205,7 @@ mod tests {
         let mut prop = Propagator::new(&p, 1e-9);
         let (mut lb, mut ub) = (p.lb.clone(), p.ub.clone());
         ub[0] = f64::INFINITY;
-        probe(&p, &mut prop, &mut lb, &mut ub, None).unwrap();
+        probe(&p, &mut prop, &mut lb, &mut ub, None, &Stopper::new(None, None)).unwrap();
         assert!((ub[0] - 4.0).abs() < 1e-6, "{}", ub[0]);
     }
 
@@ -208,7 +215,7 @@ mod tests {
         let p = problem(vec![row(vec![(0, 1.0), (2, 1.0)], 7.0, f64::INFINITY)]);
         let (mut prop, mut lb, mut ub) = propagated(&p);
         assert_eq!((lb[1], ub[1]), (0.0, 1.0), "propagation alone leaves z open");
-        let stats = probe(&p, &mut prop, &mut lb, &mut ub, None).unwrap();
+        let stats = probe(&p, &mut prop, &mut lb, &mut ub, None, &Stopper::new(None, None)).unwrap();
         assert_eq!((lb[1], ub[1]), (1.0, 1.0));
         assert!(ub[0] <= 4.0 + 1e-6 && lb[2] >= 3.0 - 1e-6, "z = 1's box: x <= 4, y >= 3");
         assert_eq!(stats.fixed, 1);
@@ -226,10 +233,26 @@ mod tests {
         let p = Problem::rows_for_tests(3, &[1], rows, vec![], vec![0.0; 3], vec![10.0, 1.0, 10.0]);
         let (mut prop, mut lb, mut ub) = propagated(&p);
         assert_eq!((lb[1], ub[1]), (0.0, 1.0), "propagation alone leaves z open");
-        let stats = probe(&p, &mut prop, &mut lb, &mut ub, None).unwrap();
+        let stats = probe(&p, &mut prop, &mut lb, &mut ub, None, &Stopper::new(None, None)).unwrap();
         assert_eq!((lb[1], ub[1]), (0.0, 0.0));
         assert!(lb.iter().zip(&ub).all(|(l, u)| l <= u), "a consistent box: {lb:?} {ub:?}");
         assert_eq!(stats.fixed, 1);
+    }
+
+    #[test]
+    fn a_passed_deadline_stops_probing_before_its_first_binary() {
+        let p = problem(Vec::new());
+        let (mut prop, mut lb, mut ub) = propagated(&p);
+        let before = (lb.clone(), ub.clone());
+        let late = Stopper::new(Some(std::time::Instant::now()), None);
+        let stats = probe(&p, &mut prop, &mut lb, &mut ub, None, &late).unwrap();
+        assert!(stats.stopped && !stats.truncated && stats.probes == 0, "{stats:?}");
+        assert_eq!((lb, ub), before, "nothing changed");
+        // the caller's interrupt stops it too
+        let flag = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(true));
+        let (mut prop, mut lb, mut ub) = propagated(&p);
+        let stats = probe(&p, &mut prop, &mut lb, &mut ub, None, &Stopper::new(None, Some(flag))).unwrap();
+        assert!(stats.stopped && stats.probes == 0, "{stats:?}");
     }
 
     #[test]
@@ -239,6 +262,9 @@ mod tests {
         let p = problem(vec![row(vec![(0, 1.0), (2, 1.0)], 7.0, inf), row(vec![(2, 1.0), (1, 6.0)], -inf, 8.0)]);
         let (mut prop, mut lb, mut ub) = propagated(&p);
         assert_eq!((lb[1], ub[1]), (0.0, 1.0), "propagation alone leaves z open");
-        assert_eq!(probe(&p, &mut prop, &mut lb, &mut ub, None), Err(ProbingInfeasible { column: Some(1) }));
+        assert_eq!(
+            probe(&p, &mut prop, &mut lb, &mut ub, None, &Stopper::new(None, None)),
+            Err(ProbingInfeasible { column: Some(1) })
+        );
     }
 }
