@@ -609,6 +609,25 @@ fn tightening_before_a_plain_solve_narrows_the_factors_and_keeps_a_relaxation() 
     assert!(tightened <= verified_cost + tol, "still a relaxation: {tightened} against the verified {verified_cost}");
 }
 
+/// `mico solve <scene path> --backend bnb --verbose` with `extra`: its stdout, objective and
+/// nodes (the solve must succeed and be optimal).
+fn solve_bnb_verbose(scene: &str, extra: &[&str]) -> (String, f64, u64) {
+    let mut args = vec!["solve", scene, "--backend", "bnb", "--time-limit", "60", "--verbose"];
+    args.extend_from_slice(extra);
+    let o = mico(&args);
+    let stdout = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(o.status.success() && stdout.contains("status     optimal"), "{extra:?}: {stdout}");
+    let field = |name: &str| -> f64 {
+        stdout
+            .lines()
+            .find_map(|l| l.strip_prefix(name))
+            .and_then(|v| v.trim().parse().ok())
+            .unwrap_or_else(|| panic!("{extra:?}: no {name}: {stdout}"))
+    };
+    let (objective, nodes) = (field("objective  "), field("nodes      ") as u64);
+    (stdout, objective, nodes)
+}
+
 /// `mico solve <scene> --backend bnb --verbose` without `--<flag>`, with `on` and with `off`:
 /// the default is `on` (the same optimum and tree); `on` prints the note `note`, whose `count` is
 /// positive, and `off` none; `off` keeps the optimum with a larger tree; a value other than
@@ -616,27 +635,9 @@ fn tightening_before_a_plain_solve_narrows_the_factors_and_keeps_a_relaxation() 
 fn check_bnb_on_off_flag(scene: &str, flag: &str, note: &str, count: impl Fn(&str) -> u64) {
     let scene = root().join(format!("contact/scenes/{scene}.toml")).display().to_string();
     let option = format!("--{flag}");
-    let run = |value: Option<&str>| -> (String, f64, u64) {
-        let mut args = vec!["solve", &scene, "--backend", "bnb", "--time-limit", "60", "--verbose"];
-        if let Some(v) = value {
-            args.extend_from_slice(&[&option, v]);
-        }
-        let o = mico(&args);
-        let stdout = String::from_utf8_lossy(&o.stdout).into_owned();
-        assert!(o.status.success() && stdout.contains("status     optimal"), "{flag} {value:?}: {stdout}");
-        let field = |name: &str| -> f64 {
-            stdout
-                .lines()
-                .find_map(|l| l.strip_prefix(name))
-                .and_then(|v| v.trim().parse().ok())
-                .unwrap_or_else(|| panic!("{flag} {value:?}: no {name}: {stdout}"))
-        };
-        let (objective, nodes) = (field("objective  "), field("nodes      ") as u64);
-        (stdout, objective, nodes)
-    };
-    let (default, objective, nodes) = run(None);
-    let (on, on_objective, on_nodes) = run(Some("on"));
-    let (off, off_objective, off_nodes) = run(Some("off"));
+    let (default, objective, nodes) = solve_bnb_verbose(&scene, &[]);
+    let (on, on_objective, on_nodes) = solve_bnb_verbose(&scene, &[&option, "on"]);
+    let (off, off_objective, off_nodes) = solve_bnb_verbose(&scene, &[&option, "off"]);
     let prefix = format!("note       {note}");
     let noted = |out: &str| -> u64 {
         let text = out.lines().find_map(|l| l.strip_prefix(prefix.as_str())).unwrap_or_else(|| panic!("{out}"));
@@ -684,24 +685,8 @@ fn implied_bound_cuts_are_off_by_default_and_keep_the_optimum() {
     // the 2-finger triangle: the cuts the root relaxation violates shrink its tree (3 nodes
     // against 9 in a release build; BENCHMARKS.md, "Coefficient tightening")
     let scene = root().join("contact/scenes/triangle_pivot_2f.toml").display().to_string();
-    let run = |extra: &[&str]| -> (String, f64, u64) {
-        let mut args = vec!["solve", &scene, "--backend", "bnb", "--time-limit", "60", "--verbose"];
-        args.extend_from_slice(extra);
-        let o = mico(&args);
-        let stdout = String::from_utf8_lossy(&o.stdout).into_owned();
-        assert!(o.status.success() && stdout.contains("status     optimal"), "{extra:?}: {stdout}");
-        let field = |name: &str| -> f64 {
-            stdout
-                .lines()
-                .find_map(|l| l.strip_prefix(name))
-                .and_then(|v| v.trim().parse().ok())
-                .unwrap_or_else(|| panic!("{extra:?}: no {name}: {stdout}"))
-        };
-        let (objective, nodes) = (field("objective  "), field("nodes      ") as u64);
-        (stdout, objective, nodes)
-    };
-    let (default, objective, nodes) = run(&[]);
-    let (on, on_objective, on_nodes) = run(&["--implied-bound-cuts", "on"]);
+    let (default, objective, nodes) = solve_bnb_verbose(&scene, &[]);
+    let (on, on_objective, on_nodes) = solve_bnb_verbose(&scene, &["--implied-bound-cuts", "on"]);
     assert!(!default.contains("implied-bound cuts"), "{default}");
     let note =
         on.lines().find_map(|l| l.strip_prefix("note       implied-bound cuts: ")).unwrap_or_else(|| panic!("{on}"));

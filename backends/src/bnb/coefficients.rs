@@ -138,17 +138,15 @@ mod tests {
 
     const INF: f64 = f64::INFINITY;
 
+    /// Column 0 continuous in `[lo, hi]`, column 1 binary, and the one row `coeffs` over them.
+    fn one_row(coeffs: Vec<(usize, f64)>, row_lb: f64, row_ub: f64, lo: f64, hi: f64) -> Problem {
+        Problem::rows_for_tests(2, &[1], vec![row(coeffs, row_lb, row_ub)], vec![], vec![lo, 0.0], vec![hi, 1.0])
+    }
+
     #[test]
     fn a_big_m_row_takes_the_bound_of_the_box() {
         // x ∈ [0, 3], z (column 1) binary: x − 10z ≤ 0 becomes x − 3z ≤ 0
-        let mut p = Problem::rows_for_tests(
-            2,
-            &[1],
-            vec![row(vec![(0, 1.0), (1, -10.0)], -INF, 0.0)],
-            vec![],
-            vec![0.0, 0.0],
-            vec![3.0, 1.0],
-        );
+        let mut p = one_row(vec![(0, 1.0), (1, -10.0)], -INF, 0.0, 0.0, 3.0);
         let (lb, ub) = (p.lb.clone(), p.ub.clone());
         let st = tighten(&mut p, &lb, &ub);
         assert_eq!(st, TighteningStats { coefficients: 1, rows: 1 });
@@ -161,14 +159,7 @@ mod tests {
     #[test]
     fn a_positive_coefficient_moves_the_side_with_it() {
         // x ∈ [0, 4], z binary: x + 10z ≤ 12 (slack at z = 0 by 8) becomes x + 2z ≤ 4
-        let mut p = Problem::rows_for_tests(
-            2,
-            &[1],
-            vec![row(vec![(0, 1.0), (1, 10.0)], -INF, 12.0)],
-            vec![],
-            vec![0.0, 0.0],
-            vec![4.0, 1.0],
-        );
+        let mut p = one_row(vec![(0, 1.0), (1, 10.0)], -INF, 12.0, 0.0, 4.0);
         let (lb, ub) = (p.lb.clone(), p.ub.clone());
         tighten(&mut p, &lb, &ub);
         let c = coeffs(&p, 0);
@@ -179,14 +170,7 @@ mod tests {
     fn a_greater_equal_row_is_tightened_with_its_signs_flipped() {
         // x ∈ [0, 3], z binary: x + 10z ≥ 5 is −x − 10z ≤ −5, slack at z = 1 by 5 (−x ≤ 5
         // against −x ≤ 0): the coefficient becomes 5, x + 5z ≥ 5
-        let mut p = Problem::rows_for_tests(
-            2,
-            &[1],
-            vec![row(vec![(0, 1.0), (1, 10.0)], 5.0, INF)],
-            vec![],
-            vec![0.0, 0.0],
-            vec![3.0, 1.0],
-        );
+        let mut p = one_row(vec![(0, 1.0), (1, 10.0)], 5.0, INF, 0.0, 3.0);
         let (lb, ub) = (p.lb.clone(), p.ub.clone());
         tighten(&mut p, &lb, &ub);
         let c = coeffs(&p, 0);
@@ -210,38 +194,17 @@ mod tests {
         // x ∈ [−1, 0]: x − z ≤ 0 holds at z = 0 with no slack to spare; shrinking would leave a
         // coefficient of the rounding margin's size (about 1e-9), which the QP solver handles
         // badly, for a row that is redundant anyway
-        let mut p = Problem::rows_for_tests(
-            2,
-            &[1],
-            vec![row(vec![(0, 1.0), (1, -1.0)], -INF, 0.0)],
-            vec![],
-            vec![-1.0, 0.0],
-            vec![0.0, 1.0],
-        );
+        let mut p = one_row(vec![(0, 1.0), (1, -1.0)], -INF, 0.0, -1.0, 0.0);
         let (lb, ub) = (p.lb.clone(), p.ub.clone());
         assert_eq!(tighten(&mut p, &lb, &ub), TighteningStats::default());
         assert_eq!(coeffs(&p, 0), vec![1.0, -1.0]);
         // x ∈ [−1, 1e-8]: the row binds at z = 0 by 1e-8 only; the coefficient would shrink to
         // about 1e-8 of itself, under MIN_KEPT
-        let mut p = Problem::rows_for_tests(
-            2,
-            &[1],
-            vec![row(vec![(0, 1.0), (1, -1.0)], -INF, 0.0)],
-            vec![],
-            vec![-1.0, 0.0],
-            vec![1e-8, 1.0],
-        );
+        let mut p = one_row(vec![(0, 1.0), (1, -1.0)], -INF, 0.0, -1.0, 1e-8);
         let (lb, ub) = (p.lb.clone(), p.ub.clone());
         assert_eq!(tighten(&mut p, &lb, &ub), TighteningStats::default());
         // x ∈ [−1, 0.01]: shrunk to about 0.01
-        let mut p = Problem::rows_for_tests(
-            2,
-            &[1],
-            vec![row(vec![(0, 1.0), (1, -1.0)], -INF, 0.0)],
-            vec![],
-            vec![-1.0, 0.0],
-            vec![0.01, 1.0],
-        );
+        let mut p = one_row(vec![(0, 1.0), (1, -1.0)], -INF, 0.0, -1.0, 0.01);
         let (lb, ub) = (p.lb.clone(), p.ub.clone());
         assert_eq!(tighten(&mut p, &lb, &ub).coefficients, 1);
         assert!((coeffs(&p, 0)[1] + 0.01).abs() < 1e-8, "{:?}", coeffs(&p, 0));

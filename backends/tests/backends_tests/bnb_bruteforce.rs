@@ -76,6 +76,28 @@ fn random_miqps_match_enumeration() {
     assert!(optimal > 150 && infeasible > 20, "{optimal} optimal, {infeasible} infeasible");
 }
 
+/// Instances `seeds` solved with `with` and `without` a setting, both against the enumeration
+/// (optimal values, infeasibility, bounds, the same status); no note of the `without` solves
+/// mentions `marker`. `inspect` sees the notes of each `with` solve.
+fn setting_keeps_every_optimum(
+    seeds: std::ops::Range<u64>,
+    with: &SolveOptions,
+    without: &SolveOptions,
+    marker: &str,
+    mut inspect: impl FnMut(u64, &[String]),
+) {
+    for seed in seeds {
+        let status_without = check_instance(seed, without);
+        let status_with = check_instance(seed, with);
+        assert_eq!(status_without, status_with, "seed {seed}");
+        let inst = seeded_instance(seed);
+        let r = solve_model(&inst.model, BackendKind::Bnb, &LowerOptions::default(), with).unwrap();
+        inspect(seed, &r.notes);
+        let r = solve_model(&inst.model, BackendKind::Bnb, &LowerOptions::default(), without).unwrap();
+        assert!(r.notes.iter().all(|n| !n.contains(marker)), "seed {seed}: `{marker}` without the setting");
+    }
+}
+
 /// The number of column bounds reduced-cost tightening narrowed, read from a report's notes
 /// (`None` when the search did not run, e.g. an instance decided by presolve).
 fn reduced_cost_fixings(notes: &[String]) -> Option<u64> {
@@ -94,17 +116,11 @@ fn reduced_cost_tightening_keeps_every_optimum_and_fires() {
     off.bnb.reduced_cost_tightening = false;
     let mut fixings = 0;
     let mut instances_with_fixings = 0;
-    for seed in 300..420u64 {
-        check_instance(seed, &off);
-        check_instance(seed, &on);
-        let inst = seeded_instance(seed);
-        let r = solve_model(&inst.model, BackendKind::Bnb, &LowerOptions::default(), &on).unwrap();
-        let n = reduced_cost_fixings(&r.notes).unwrap_or(0);
+    setting_keeps_every_optimum(300..420, &on, &off, "reduced-cost tightening", |_, notes| {
+        let n = reduced_cost_fixings(notes).unwrap_or(0);
         fixings += n;
         instances_with_fixings += u64::from(n > 0);
-        let r_off = solve_model(&inst.model, BackendKind::Bnb, &LowerOptions::default(), &off).unwrap();
-        assert!(r_off.notes.iter().all(|n| !n.starts_with("reduced-cost tightening")), "off: no note");
-    }
+    });
     assert!(instances_with_fixings >= 5, "{fixings} fixings on {instances_with_fixings} instances");
 }
 
@@ -159,20 +175,13 @@ fn root_probing_keeps_every_optimum_and_fires() {
     let mut off = SolveOptions::default();
     off.bnb.probing = false;
     let (mut fixed, mut tightened, mut proved) = (0, 0, 0);
-    for seed in 560..650u64 {
-        let status_off = check_instance(seed, &off);
-        let status_on = check_instance(seed, &on);
-        assert_eq!(status_off, status_on, "seed {seed}");
-        let inst = seeded_instance(seed);
-        let r = solve_model(&inst.model, BackendKind::Bnb, &LowerOptions::default(), &on).unwrap();
-        if let Some((f, t)) = probing_counts(&r.notes) {
+    setting_keeps_every_optimum(560..650, &on, &off, "root probing", |_, notes| {
+        if let Some((f, t)) = probing_counts(notes) {
             fixed += u64::from(f > 0);
             tightened += u64::from(t > 0);
         }
-        proved += u64::from(r.notes.iter().any(|n| n.starts_with("infeasible by root probing")));
-        let r_off = solve_model(&inst.model, BackendKind::Bnb, &LowerOptions::default(), &off).unwrap();
-        assert!(r_off.notes.iter().all(|n| !n.contains("root probing")), "off: no note");
-    }
+        proved += u64::from(notes.iter().any(|n| n.starts_with("infeasible by root probing")));
+    });
     assert!(fixed >= 5 && tightened >= 5 && proved >= 1, "fixed on {fixed}, tightened on {tightened}, proved {proved}");
 }
 
@@ -187,32 +196,6 @@ fn note_counts(notes: &[String], prefix: &str) -> Option<(u64, u64)> {
     Some((first, fifth))
 }
 
-/// Instances `seeds` with `with` and `without` a setting, both against the enumeration (optimal
-/// values, infeasibility, bounds, the same status); `without` prints no note starting with
-/// `prefix`. Returns on how many instances `fired` holds for the counts of `with`'s note.
-fn setting_keeps_every_optimum(
-    seeds: std::ops::Range<u64>,
-    with: &SolveOptions,
-    without: &SolveOptions,
-    prefix: &str,
-    fired: impl Fn(u64, u64) -> bool,
-) -> u64 {
-    let mut count = 0;
-    for seed in seeds {
-        let status_without = check_instance(seed, without);
-        let status_with = check_instance(seed, with);
-        assert_eq!(status_without, status_with, "seed {seed}");
-        let inst = seeded_instance(seed);
-        let r = solve_model(&inst.model, BackendKind::Bnb, &LowerOptions::default(), with).unwrap();
-        if let Some((a, b)) = note_counts(&r.notes, prefix) {
-            count += u64::from(fired(a, b));
-        }
-        let r = solve_model(&inst.model, BackendKind::Bnb, &LowerOptions::default(), without).unwrap();
-        assert!(r.notes.iter().all(|n| !n.starts_with(prefix)), "seed {seed}: a note without the setting");
-    }
-    count
-}
-
 #[test]
 fn coefficient_tightening_keeps_every_optimum_and_fires() {
     // the tightening must change coefficients on some instances, or this test would not
@@ -221,9 +204,12 @@ fn coefficient_tightening_keeps_every_optimum_and_fires() {
     assert!(on.bnb.coefficient_tightening, "on by default");
     let mut off = SolveOptions::default();
     off.bnb.coefficient_tightening = false;
-    let fired = setting_keeps_every_optimum(650..740, &on, &off, "coefficient tightening: ", |coefficients, rows| {
-        assert!(rows <= coefficients, "{rows} rows for {coefficients} coefficients");
-        coefficients > 0
+    let mut fired = 0;
+    setting_keeps_every_optimum(650..740, &on, &off, "coefficient tightening", |seed, notes| {
+        if let Some((coefficients, rows)) = note_counts(notes, "coefficient tightening: ") {
+            assert!(rows <= coefficients, "seed {seed}: {rows} rows for {coefficients} coefficients");
+            fired += u64::from(coefficients > 0);
+        }
     });
     assert!(fired >= 5, "the tightening changed coefficients on {fired} instances");
 }
@@ -235,9 +221,12 @@ fn implied_bound_cuts_keep_every_optimum_and_fire() {
     assert!(!off.bnb.implied_bound_cuts, "off by default");
     let mut on = SolveOptions::default();
     on.bnb.implied_bound_cuts = true;
-    let fired = setting_keeps_every_optimum(740..830, &on, &off, "implied-bound cuts: ", |candidates, added| {
-        assert!(added <= candidates, "{added} cuts from {candidates} candidates");
-        added > 0
+    let mut fired = 0;
+    setting_keeps_every_optimum(740..830, &on, &off, "implied-bound cuts", |seed, notes| {
+        if let Some((candidates, added)) = note_counts(notes, "implied-bound cuts: ") {
+            assert!(added <= candidates, "seed {seed}: {added} cuts from {candidates} candidates");
+            fired += u64::from(added > 0);
+        }
     });
     assert!(fired >= 5, "cuts were added on {fired} instances");
 }
