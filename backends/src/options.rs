@@ -150,6 +150,15 @@ pub struct BnbSettings {
     /// triangle, the sagittal wall) and grows others (the tool pivot, the transverse wall), and
     /// no T = 5 scene crosses under 0.2 s (BENCHMARKS.md, "Coefficient tightening").
     pub implied_bound_cuts: bool,
+    /// Drop from the node QPs the inequality row sides that hold over the root's QP box (the
+    /// model's bounds on continuous columns, the root's propagated box on integer ones), which
+    /// root propagation, probing and coefficient tightening make (see the backend's
+    /// documentation). Every node's relaxation has the same optimum, with fewer rows to factor;
+    /// candidate points are still checked against every row. Off by default: an interior-point
+    /// solver's point on a non-unique optimal face depends on the redundant rows too, so the
+    /// trees change, and on the planner's 2-finger rotation the last-level dive then misses the
+    /// optimum at the root (15 → 23 nodes; BENCHMARKS.md, "Redundant row sides").
+    pub drop_redundant_rows: bool,
 }
 
 impl Default for BnbSettings {
@@ -172,6 +181,7 @@ impl Default for BnbSettings {
             probing: true,
             coefficient_tightening: true,
             implied_bound_cuts: false,
+            drop_redundant_rows: false,
         }
     }
 }

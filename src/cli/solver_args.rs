@@ -74,6 +74,10 @@ pub struct BnbArgs {
     /// (`on` or `off`; the same optimum either way; needs probing) [default: off]
     #[arg(long, value_parser = super::solve::parse_on_off, action = clap::ArgAction::Set)]
     pub implied_bound_cuts: Option<bool>,
+    /// `bnb`: leave out of the node QPs the row sides that hold over the root's QP box (`on` or
+    /// `off`; the same relaxation optima either way, with fewer rows) [default: off]
+    #[arg(long, value_parser = super::solve::parse_on_off, action = clap::ArgAction::Set)]
+    pub drop_redundant_rows: Option<bool>,
 }
 
 impl BnbArgs {
@@ -96,6 +100,7 @@ impl BnbArgs {
             probing: self.probing.unwrap_or(defaults.probing),
             coefficient_tightening: self.coefficient_tightening.unwrap_or(defaults.coefficient_tightening),
             implied_bound_cuts: self.implied_bound_cuts.unwrap_or(defaults.implied_bound_cuts),
+            drop_redundant_rows: self.drop_redundant_rows.unwrap_or(defaults.drop_redundant_rows),
             ..defaults
         }
     }
@@ -118,10 +123,11 @@ impl BnbArgs {
             )
         };
         format!(
-            "bnb: root probing {}, coefficient tightening {}, implied-bound cuts {}, reduced-cost tightening {}, {strong}, root dive after a level dive's point {}, last-level dive {}",
+            "bnb: root probing {}, coefficient tightening {}, implied-bound cuts {}, redundant rows dropped {}, reduced-cost tightening {}, {strong}, root dive after a level dive's point {}, last-level dive {}",
             on_off(s.probing),
             on_off(s.coefficient_tightening),
             on_off(s.implied_bound_cuts),
+            on_off(s.drop_redundant_rows),
             on_off(s.reduced_cost_tightening),
             on_off(s.dive_after_level_dive),
             on_off(s.last_level_dive)

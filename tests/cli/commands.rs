@@ -406,7 +406,7 @@ fn reduced_costs_flag_reaches_bnb_and_verbose_prints_its_note() {
     assert!(
         o.status.success()
             && table.contains(
-                "bnb: root probing on, coefficient tightening on, implied-bound cuts off, reduced-cost tightening off, no strong branching, root dive after a level dive's point off, last-level dive on"
+                "bnb: root probing on, coefficient tightening on, implied-bound cuts off, redundant rows dropped off, reduced-cost tightening off, no strong branching, root dive after a level dive's point off, last-level dive on"
             ),
         "{table}"
     );
@@ -677,6 +677,30 @@ fn coefficient_tightening_is_on_by_default_and_keeps_the_optimum() {
     });
 }
 
+/// `mico solve <scene> --backend bnb --verbose` without `--<flag>` and with `on`: the default
+/// is `off` (no note starting with `note`), `on` prints that note and keeps the optimum; a value
+/// other than `on`/`off` is an error naming the flag. Returns `on`'s note (after `note`) and the
+/// nodes without and with the flag.
+fn check_bnb_off_by_default_flag(scene: &str, flag: &str, note: &str) -> (String, u64, u64) {
+    let scene = root().join(format!("contact/scenes/{scene}.toml")).display().to_string();
+    let option = format!("--{flag}");
+    let (default, objective, nodes) = solve_bnb_verbose(&scene, &[]);
+    let (on, on_objective, on_nodes) = solve_bnb_verbose(&scene, &[&option, "on"]);
+    let prefix = format!("note       {note}");
+    assert!(!default.contains(&prefix), "{default}");
+    let text = on.lines().find_map(|l| l.strip_prefix(prefix.as_str())).unwrap_or_else(|| panic!("{on}"));
+    let tol = 1e-6 * objective.abs().max(1.0);
+    assert!((objective - on_objective).abs() <= tol, "the same optimum: {objective} against {on_objective}");
+    let err = fails(&["solve", &scene, &option, "sometimes"]);
+    assert!(err.contains(&option) && err.contains("expected `on` or `off`"), "{err}");
+    (text.to_string(), nodes, on_nodes)
+}
+
+/// The number at word `i` of a note.
+fn note_word(note: &str, i: usize) -> u64 {
+    note.split(' ').nth(i).and_then(|w| w.parse().ok()).unwrap_or_else(|| panic!("word {i} of {note}"))
+}
+
 #[test]
 fn implied_bound_cuts_are_off_by_default_and_keep_the_optimum() {
     if !mico::backends::BackendKind::Bnb.is_compiled() {
@@ -684,17 +708,25 @@ fn implied_bound_cuts_are_off_by_default_and_keep_the_optimum() {
     }
     // the 2-finger triangle: the cuts the root relaxation violates shrink its tree (3 nodes
     // against 9 in a release build; BENCHMARKS.md, "Coefficient tightening")
-    let scene = root().join("contact/scenes/triangle_pivot_2f.toml").display().to_string();
-    let (default, objective, nodes) = solve_bnb_verbose(&scene, &[]);
-    let (on, on_objective, on_nodes) = solve_bnb_verbose(&scene, &["--implied-bound-cuts", "on"]);
-    assert!(!default.contains("implied-bound cuts"), "{default}");
-    let note =
-        on.lines().find_map(|l| l.strip_prefix("note       implied-bound cuts: ")).unwrap_or_else(|| panic!("{on}"));
-    let added: u64 = note.split(' ').nth(4).and_then(|w| w.parse().ok()).unwrap_or_else(|| panic!("{note}"));
-    assert!(added > 0, "{note}");
-    let tol = 1e-6 * objective.abs().max(1.0);
-    assert!((objective - on_objective).abs() <= tol, "the same optimum: {objective} against {on_objective}");
+    let (note, nodes, on_nodes) =
+        check_bnb_off_by_default_flag("triangle_pivot_2f", "implied-bound-cuts", "implied-bound cuts: ");
+    assert!(note_word(&note, 4) > 0, "cuts added: {note}");
     assert!(on_nodes < nodes, "a smaller tree: {on_nodes} nodes against {nodes}");
-    let err = fails(&["solve", &scene, "--implied-bound-cuts", "sometimes"]);
-    assert!(err.contains("--implied-bound-cuts") && err.contains("expected `on` or `off`"), "{err}");
+}
+
+#[test]
+fn dropping_redundant_rows_is_off_by_default_and_keeps_the_optimum() {
+    if !mico::backends::BackendKind::Bnb.is_compiled() {
+        return;
+    }
+    // the tool pivot: probing and coefficient tightening leave 320 of its 837 inequality sides
+    // redundant over the root's QP box (BENCHMARKS.md, "Redundant row sides")
+    let (note, _, _) = check_bnb_off_by_default_flag("tool_pivot_1f", "drop-redundant-rows", "redundant row sides: ");
+    assert!(note_word(&note, 0) > 0 && note_word(&note, 0) < note_word(&note, 2), "{note}");
+    // the bench takes the flag too and says so in its header
+    let args =
+        ["bench", "--only", "block_lift_1f", "--repeat", "1", "--backends", "bnb", "--drop-redundant-rows", "on"];
+    let o = mico(&args);
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success() && table.contains("redundant rows dropped on,"), "{table}");
 }

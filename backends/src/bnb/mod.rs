@@ -8,6 +8,7 @@
 //!              ─► binary coefficients shrunk to the root box           coefficients.rs
 //!              ─► on/off squares into perspective cones                perspective.rs
 //!              ─► implied-bound cuts the root relaxation violates (opt-in) implied_bounds.rs
+//!              ─► row sides redundant over the root's QP box (opt-in)  redundant_rows.rs
 //!              ─► Search: select a batch of nodes                      search.rs, tree.rs
 //!                   └► per worker: path → propagation → Clarabel QP    evaluate.rs, relaxation.rs
 //!                      → valid dual bound → reduced-cost tightening    bound.rs, reduced_cost.rs
@@ -133,6 +134,15 @@
 //!   rotation 15 → 7, the triangle 9 → 3, the sagittal wall at T = 10 884 → 316) and grows others
 //!   (the tool pivot 17 → 23 nodes, 0.14 → 0.41 s; the transverse wall 441 → 682), so it is off
 //!   (BENCHMARKS.md, "Coefficient tightening").
+//! - **Redundant row sides dropped from the node QPs** ([`crate::BnbSettings::drop_redundant_rows`],
+//!   off by default): an inequality side that holds over the root's QP box holds over every
+//!   node's (`redundant_rows.rs`), so the node QPs can leave it out and keep their optima; the
+//!   rows stay in the problem for every feasibility check. Root propagation, probing and
+//!   coefficient tightening make 11–39% of the planner's inequality sides redundant. Time per
+//!   interior-point iteration falls by 0–17% (the tool pivot 17%, the rotation nothing), but an
+//!   interior-point point on a non-unique optimal face depends on the redundant rows too, so the
+//!   trees change both ways. On the rotation the last-level dive then misses the optimum at the
+//!   root (15 → 23 nodes), so it is off (BENCHMARKS.md, "Redundant row sides").
 //! - **Strong-branching children capped at 8 interior-point iterations**
 //!   ([`crate::BnbSettings::strong_branching_iterations`]): the bound formula holds for any
 //!   iterate's multipliers, so a capped child is only ranked by a weaker bound. Strong branching
@@ -185,6 +195,7 @@ mod presolve;
 mod probing;
 mod problem;
 mod reduced_cost;
+mod redundant_rows;
 mod relaxation;
 mod search;
 mod tree;

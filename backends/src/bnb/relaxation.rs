@@ -25,6 +25,7 @@
 
 use super::perspective::{cone_rhs, Perspective};
 use super::problem::Problem;
+use super::redundant_rows::RedundantSides;
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultInfo, DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
@@ -148,6 +149,12 @@ pub(crate) struct Template {
 impl Template {
     /// Lays out the model rows of `p` (see the module documentation).
     pub fn new(p: &Problem) -> Self {
+        Template::leaving_out(p, &RedundantSides::none(p))
+    }
+
+    /// Lays out the model rows of `p` but the inequality sides `left_out` marks (sides that
+    /// hold over every node's QP box; see `redundant_rows.rs`).
+    pub fn leaving_out(p: &Problem, left_out: &RedundantSides) -> Self {
         let mut sides = Vec::new();
         for (i, r) in p.rows.iter().enumerate() {
             if r.lb == r.ub {
@@ -159,10 +166,10 @@ impl Template {
             if r.lb == r.ub {
                 continue;
             }
-            if r.ub.is_finite() {
+            if r.ub.is_finite() && !left_out.upper[i] {
                 sides.push(RowSide { row: i, sign: 1.0, rhs: r.ub, eq: false });
             }
-            if r.lb.is_finite() {
+            if r.lb.is_finite() && !left_out.lower[i] {
                 sides.push(RowSide { row: i, sign: -1.0, rhs: r.lb, eq: false });
             }
         }

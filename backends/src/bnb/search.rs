@@ -17,10 +17,11 @@
 //! an incumbent and without unresolved nodes. A limit returns the incumbent and the bound.
 
 use super::branching::Pseudocosts;
-use super::evaluate::{Candidate, EvalStats, HeuristicPlan, Outcome, Shared, Tolerances, Verdict, Worker};
+use super::evaluate::{qp_box, Candidate, EvalStats, HeuristicPlan, Outcome, Shared, Tolerances, Verdict, Worker};
 use super::log::{Logger, Snapshot};
 use super::parallel::evaluate_batch;
 use super::problem::Problem;
+use super::redundant_rows::RedundantSides;
 use super::relaxation::{RelaxationMode, Stopper, Template};
 use super::tree::{Node, Tree};
 use crate::exchange::IncumbentExchange;
@@ -150,7 +151,27 @@ impl<'a> Search<'a> {
         };
         let deadline = opts.time_limit.map(|d| start + d);
         let stopper = Stopper::new(deadline, opts.interrupt.clone());
-        let template = Arc::new(Template::new(p));
+        let left_out = if opts.bnb.drop_redundant_rows {
+            let (qlb, qub) = qp_box(p, &root_lb, &root_ub);
+            RedundantSides::over_box(p, &qlb, &qub)
+        } else {
+            RedundantSides::none(p)
+        };
+        let template = Arc::new(Template::leaving_out(p, &left_out));
+        let mut notes = Vec::new();
+        if opts.bnb.drop_redundant_rows {
+            let sides = p
+                .rows
+                .iter()
+                .filter(|r| r.lb != r.ub)
+                .map(|r| usize::from(r.lb.is_finite()) + usize::from(r.ub.is_finite()))
+                .sum::<usize>();
+            notes.push(format!(
+                "redundant row sides: {} of {} inequality side(s) left out of the node QPs (they hold over the root's QP box)",
+                left_out.count(),
+                sides
+            ));
+        }
         let threads = opts.threads.max(1);
         let workers: Vec<Worker> = (0..threads)
             .map(|_| {
@@ -199,7 +220,7 @@ impl<'a> Search<'a> {
             logger,
             stopper,
             found_by: BTreeMap::new(),
-            notes: Vec::new(),
+            notes,
             sign,
             exchange: None,
             exchange_seen: 0,

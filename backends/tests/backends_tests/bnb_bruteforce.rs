@@ -230,3 +230,24 @@ fn implied_bound_cuts_keep_every_optimum_and_fire() {
     });
     assert!(fired >= 5, "cuts were added on {fired} instances");
 }
+
+#[test]
+fn dropping_redundant_rows_keeps_every_optimum_and_fires() {
+    // the sides must be left out on some instances, or this test would not exercise it
+    let off = SolveOptions::default();
+    assert!(!off.bnb.drop_redundant_rows, "off by default");
+    let mut on = SolveOptions::default();
+    on.bnb.drop_redundant_rows = true;
+    let mut fired = 0;
+    setting_keeps_every_optimum(830..920, &on, &off, "redundant row sides", |seed, notes| {
+        // "redundant row sides: K of N inequality side(s) left out ..."
+        if let Some(note) = notes.iter().find_map(|n| n.strip_prefix("redundant row sides: ")) {
+            let words: Vec<&str> = note.split(' ').collect();
+            let count = |i: usize| words.get(i).and_then(|w| w.parse::<u64>().ok()).expect("a count");
+            let (left_out, sides) = (count(0), count(2));
+            assert!(left_out <= sides, "seed {seed}: {left_out} of {sides} sides left out");
+            fired += u64::from(left_out > 0);
+        }
+    });
+    assert!(fired >= 5, "sides were left out on {fired} instances");
+}
