@@ -39,6 +39,9 @@ pub(crate) struct Propagator {
     queue: VecDeque<Item>,
     /// Tolerance on row feasibility (scaled by `max(1, |side|)`).
     tol: f64,
+    /// Work per call, in row and group entries visited: `20·(nnz + rows) + 1000` of the problem
+    /// the work space was made for (counted once here, not at every call).
+    budget: usize,
 }
 
 /// Integrality slack used when rounding derived bounds of integer columns.
@@ -52,6 +55,7 @@ impl Propagator {
             group_queued: vec![false; p.groups.len()],
             queue: VecDeque::new(),
             tol,
+            budget: 20 * (p.rows.iter().map(|r| r.coeffs.len()).sum::<usize>() + p.rows.len()) + 1000,
         }
     }
 
@@ -107,8 +111,8 @@ impl Propagator {
                 }
             }
         }
-        let nnz: usize = p.rows.iter().map(|r| r.coeffs.len()).sum();
-        let mut budget = 20 * (nnz + p.rows.len()) + 1000;
+        debug_assert_eq!(self.row_queued.len(), p.rows.len(), "a work space is for the problem it was made for");
+        let mut budget = self.budget;
         let mut changes = 0usize;
         let mut changed: Vec<usize> = Vec::new();
         while let Some(item) = self.queue.pop_front() {
