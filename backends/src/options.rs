@@ -151,9 +151,9 @@ pub struct BnbSettings {
     /// no T = 5 scene crosses under 0.2 s (BENCHMARKS.md, "Coefficient tightening").
     pub implied_bound_cuts: bool,
     /// Drop from the node QPs the inequality row sides that hold over the root's QP box (the
-    /// model's bounds on continuous columns, the root's propagated box on integer ones), which
-    /// root propagation, probing and coefficient tightening make (see the backend's
-    /// documentation). Every node's relaxation has the same optimum, with fewer rows to factor;
+    /// model's bounds on continuous columns, the root's propagated box on integer ones): 11–39%
+    /// of the planner's inequality sides, most of them on the tool pivot made so by probing and
+    /// coefficient tightening (see the backend's documentation). Every node's relaxation has the same optimum, with fewer rows to factor;
     /// candidate points are still checked against every row. Off by default: an interior-point
     /// solver's point on a non-unique optimal face depends on the redundant rows too, so the
     /// trees change, and on the planner's 2-finger rotation the last-level dive then misses the

@@ -719,8 +719,8 @@ fn dropping_redundant_rows_is_off_by_default_and_keeps_the_optimum() {
     if !mico::backends::BackendKind::Bnb.is_compiled() {
         return;
     }
-    // the tool pivot: probing and coefficient tightening leave 320 of its 837 inequality sides
-    // redundant over the root's QP box (BENCHMARKS.md, "Redundant row sides")
+    // the tool pivot: after probing and coefficient tightening 320 of its 837 inequality sides
+    // are redundant over the root's QP box (74 with both off) (BENCHMARKS.md, "Redundant row sides")
     let (note, _, _) = check_bnb_off_by_default_flag("tool_pivot_1f", "drop-redundant-rows", "redundant row sides: ");
     assert!(note_word(&note, 0) > 0 && note_word(&note, 0) < note_word(&note, 2), "{note}");
     // the bench takes the flag too and says so in its header

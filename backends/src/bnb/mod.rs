@@ -137,9 +137,10 @@
 //! - **Redundant row sides dropped from the node QPs** ([`crate::BnbSettings::drop_redundant_rows`],
 //!   off by default): an inequality side that holds over the root's QP box holds over every
 //!   node's (`redundant_rows.rs`), so the node QPs can leave it out and keep their optima; the
-//!   rows stay in the problem for every feasibility check. Root propagation, probing and
-//!   coefficient tightening make 11–39% of the planner's inequality sides redundant. Time per
-//!   interior-point iteration falls by 0–17% (the tool pivot 17%, the rotation nothing), but an
+//!   rows stay in the problem for every feasibility check. 11–39% of the planner's inequality
+//!   sides are redundant over the root box (on the tool pivot 320 of 837, 74 without probing and
+//!   coefficient tightening). Time per interior-point iteration falls by 0–18% (the tool pivot
+//!   17%, the sagittal wall 18%, the rotation 2%, the block pivot within the noise), but an
 //!   interior-point point on a non-unique optimal face depends on the redundant rows too, so the
 //!   trees change both ways. On the rotation the last-level dive then misses the optimum at the
 //!   root (15 → 23 nodes), so it is off (BENCHMARKS.md, "Redundant row sides").

@@ -8,9 +8,9 @@
 //! it would stay valid in any case). What it does change is the optimal point an interior-point
 //! solver returns when the optimum is not unique (a central path depends on every row), so the
 //! dives and branching see other points and the trees differ (`BnbSettings::drop_redundant_rows`).
-//! Root propagation, probing and coefficient tightening make such sides: on the planner's scenes
-//! 11–39% of the inequality sides, each a KKT row Clarabel would factor at every
-//! interior-point iteration. The rows stay in the problem, so candidate points are still
+//! On the planner's scenes 11–39% of the inequality sides are such sides after the root's
+//! propagation, probing and coefficient tightening (the tool pivot 320 of 837; 74 with probing
+//! and tightening off), each a KKT row Clarabel would factor at every interior-point iteration. The rows stay in the problem, so candidate points are still
 //! checked against every one of them.
 
 use super::problem::Problem;
@@ -19,7 +19,7 @@ use super::problem::Problem;
 /// `max(1, |side|, Σ|a_k x_k|)` (the rounding of the activity sum).
 const ROUNDING: f64 = 1e-12;
 
-/// Which inequality sides of each row hold over the whole box (equalities never do).
+/// Which inequality sides of each row hold over the whole box (equalities are never marked).
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub(crate) struct RedundantSides {
     /// `upper[i]`: row `i`'s finite upper side holds over the box.
@@ -71,6 +71,7 @@ impl RedundantSides {
 mod tests {
     use super::*;
     use crate::bnb::problem::SparseRow;
+    use crate::bnb::relaxation::{RowSide, Template};
 
     fn row(coeffs: Vec<(usize, f64)>, lb: f64, ub: f64) -> SparseRow {
         SparseRow { coeffs, lb, ub }
@@ -92,6 +93,13 @@ mod tests {
         assert_eq!(r.lower, vec![true, false, false, false, false]);
         assert_eq!(r.count(), 3);
         assert_eq!(RedundantSides::none(&p).count(), 0);
+        // the relaxation's layout leaves exactly those sides out and keeps every other one
+        let all = Template::new(&p).sides;
+        let kept = Template::leaving_out(&p, &r).sides;
+        assert_eq!(kept.len(), all.len() - r.count());
+        let marked = |s: &RowSide| if s.sign > 0.0 { r.upper[s.row] } else { r.lower[s.row] };
+        let expected: Vec<(usize, f64)> = all.iter().filter(|s| s.eq || !marked(s)).map(|s| (s.row, s.sign)).collect();
+        assert_eq!(kept.iter().map(|s| (s.row, s.sign)).collect::<Vec<_>>(), expected);
     }
 
     #[test]

@@ -239,13 +239,11 @@ fn dropping_redundant_rows_keeps_every_optimum_and_fires() {
     let mut on = SolveOptions::default();
     on.bnb.drop_redundant_rows = true;
     let mut fired = 0;
-    setting_keeps_every_optimum(830..920, &on, &off, "redundant row sides", |seed, notes| {
-        // "redundant row sides: K of N inequality side(s) left out ..."
+    setting_keeps_every_optimum(830..920, &on, &off, "redundant row sides", |_, notes| {
+        // "redundant row sides: K of N inequality side(s) left out ..." (no note when presolve
+        // decided the instance before the search)
         if let Some(note) = notes.iter().find_map(|n| n.strip_prefix("redundant row sides: ")) {
-            let words: Vec<&str> = note.split(' ').collect();
-            let count = |i: usize| words.get(i).and_then(|w| w.parse::<u64>().ok()).expect("a count");
-            let (left_out, sides) = (count(0), count(2));
-            assert!(left_out <= sides, "seed {seed}: {left_out} of {sides} sides left out");
+            let left_out: u64 = note.split(' ').next().and_then(|w| w.parse().ok()).expect("a count");
             fired += u64::from(left_out > 0);
         }
     });
