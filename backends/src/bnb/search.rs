@@ -160,16 +160,12 @@ impl<'a> Search<'a> {
         let template = Arc::new(Template::leaving_out(p, &left_out));
         let mut notes = Vec::new();
         if opts.bnb.drop_redundant_rows {
-            let sides = p
-                .rows
-                .iter()
-                .filter(|r| r.lb != r.ub)
-                .map(|r| usize::from(r.lb.is_finite()) + usize::from(r.ub.is_finite()))
-                .sum::<usize>();
+            // the inequality sides: those the layout kept and those it left out
+            let kept = template.sides.iter().filter(|s| !s.eq).count();
             notes.push(format!(
                 "redundant row sides: {} of {} inequality side(s) left out of the node QPs (they hold over the root's QP box)",
                 left_out.count(),
-                sides
+                kept + left_out.count()
             ));
         }
         let threads = opts.threads.max(1);

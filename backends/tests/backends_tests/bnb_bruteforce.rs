@@ -189,11 +189,14 @@ fn root_probing_keeps_every_optimum_and_fires() {
 /// (`N binary coefficient(s) in R row(s)`, `C candidate(s) from probing, A added`); `None`
 /// without the note.
 fn note_counts(notes: &[String], prefix: &str) -> Option<(u64, u64)> {
+    Some((note_count(notes, prefix, 0)?, note_count(notes, prefix, 4)?))
+}
+
+/// The number at word `word` (from 0) of a report's note starting with `prefix`; `None`
+/// without the note.
+fn note_count(notes: &[String], prefix: &str, word: usize) -> Option<u64> {
     let note = notes.iter().find_map(|n| n.strip_prefix(prefix))?;
-    let mut words = note.split(' ');
-    let first = words.next().and_then(|w| w.parse().ok()).expect("a count");
-    let fifth = words.nth(3).and_then(|w| w.parse().ok()).expect("a count");
-    Some((first, fifth))
+    Some(note.split(' ').nth(word).and_then(|w| w.parse().ok()).expect("a count"))
 }
 
 #[test]
@@ -242,8 +245,7 @@ fn dropping_redundant_rows_keeps_every_optimum_and_fires() {
     setting_keeps_every_optimum(830..920, &on, &off, "redundant row sides", |_, notes| {
         // "redundant row sides: K of N inequality side(s) left out ..." (no note when presolve
         // decided the instance before the search)
-        if let Some(note) = notes.iter().find_map(|n| n.strip_prefix("redundant row sides: ")) {
-            let left_out: u64 = note.split(' ').next().and_then(|w| w.parse().ok()).expect("a count");
+        if let Some(left_out) = note_count(notes, "redundant row sides: ", 0) {
             fired += u64::from(left_out > 0);
         }
     });
