@@ -150,6 +150,11 @@ pub struct BnbSettings {
     /// triangle, the sagittal wall) and grows others (the tool pivot, the transverse wall), and
     /// no T = 5 scene crosses under 0.2 s (BENCHMARKS.md, "Coefficient tightening").
     pub implied_bound_cuts: bool,
+    /// Add complemented mixed-integer rounding (c-MIR) cuts at the root: rows aggregated along
+    /// continuous columns that sit strictly inside their bounds, bounds substituted, rounded
+    /// with the best of a few divisors (see the backend's documentation). At most 100 per
+    /// round for at most 6 rounds, stopping when a round raises the root value by under 0.1%.
+    pub mir_cuts: bool,
     /// Drop from the node QPs the inequality row sides that hold over the root's QP box (the
     /// model's bounds on continuous columns, the root's propagated box on integer ones): 11–39%
     /// of the planner's inequality sides, most of them on the tool pivot made so by probing and
@@ -181,6 +186,7 @@ impl Default for BnbSettings {
             probing: true,
             coefficient_tightening: true,
             implied_bound_cuts: false,
+            mir_cuts: false,
             drop_redundant_rows: false,
         }
     }

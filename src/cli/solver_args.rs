@@ -31,7 +31,7 @@ pub struct SolverArgs {
 
 /// `--reduced-costs`, `--strong-branching-candidates`, `--strong-branching-iterations`,
 /// `--adaptive-strong-branching`, `--dive-after-level-dive`, `--last-level-dive`, `--probing`,
-/// `--coefficient-tightening`, `--implied-bound-cuts`: the `bnb` settings a user can
+/// `--coefficient-tightening`, `--implied-bound-cuts`, `--mir-cuts`, `--drop-redundant-rows`: the `bnb` settings a user can
 /// change from the command line (shared by `solve`, `mps` and `bench`). A flag left out keeps the default of the context:
 /// the planner's (`PlanOptions::default().solve.bnb`, i.e.
 /// [`mico::contact::planner::planner_bnb_settings`]) for a scene, the library's for an MPS file.
@@ -74,6 +74,10 @@ pub struct BnbArgs {
     /// (`on` or `off`; the same optimum either way; needs probing) [default: off]
     #[arg(long, value_parser = super::solve::parse_on_off, action = clap::ArgAction::Set)]
     pub implied_bound_cuts: Option<bool>,
+    /// `bnb`: add c-MIR cuts over rows aggregated along continuous columns where the root
+    /// relaxation violates them (`on` or `off`; the same optimum either way) [default: off]
+    #[arg(long, value_parser = super::solve::parse_on_off, action = clap::ArgAction::Set)]
+    pub mir_cuts: Option<bool>,
     /// `bnb`: leave out of the node QPs the row sides that hold over the root's QP box (`on` or
     /// `off`; the same relaxation optima either way, with fewer rows) [default: off]
     #[arg(long, value_parser = super::solve::parse_on_off, action = clap::ArgAction::Set)]
@@ -100,6 +104,7 @@ impl BnbArgs {
             probing: self.probing.unwrap_or(defaults.probing),
             coefficient_tightening: self.coefficient_tightening.unwrap_or(defaults.coefficient_tightening),
             implied_bound_cuts: self.implied_bound_cuts.unwrap_or(defaults.implied_bound_cuts),
+            mir_cuts: self.mir_cuts.unwrap_or(defaults.mir_cuts),
             drop_redundant_rows: self.drop_redundant_rows.unwrap_or(defaults.drop_redundant_rows),
             ..defaults
         }
@@ -123,10 +128,11 @@ impl BnbArgs {
             )
         };
         format!(
-            "bnb: root probing {}, coefficient tightening {}, implied-bound cuts {}, redundant rows dropped {}, reduced-cost tightening {}, {strong}, root dive after a level dive's point {}, last-level dive {}",
+            "bnb: root probing {}, coefficient tightening {}, implied-bound cuts {}, c-MIR cuts {}, redundant rows dropped {}, reduced-cost tightening {}, {strong}, root dive after a level dive's point {}, last-level dive {}",
             on_off(s.probing),
             on_off(s.coefficient_tightening),
             on_off(s.implied_bound_cuts),
+            on_off(s.mir_cuts),
             on_off(s.drop_redundant_rows),
             on_off(s.reduced_cost_tightening),
             on_off(s.dive_after_level_dive),

@@ -12,21 +12,15 @@
 //! goes with which value, which a relaxation with `z` fractional otherwise loses. There are
 //! thousands on the planner's scenes (3389–4294, against 823–1219 model rows), and all of them
 //! together slow the relaxations and destabilise some (BENCHMARKS.md). They are therefore
-//! *separated*: the root relaxation is solved, the candidates it violates are added (the most
-//! violated first, at most [`CUTS_PER_ROUND`]), and this repeats for at most [`ROUNDS`] rounds or
-//! until none is violated. Each cut holds at every feasible point, so the optimum is unchanged.
+//! *separated* in the root's cut loop (`root_cuts.rs`): the root relaxation is solved, the
+//! candidates it violates are added (the most violated first, at most [`CUTS_PER_ROUND`]), and
+//! this repeats. Each cut holds at every feasible point, so the optimum is unchanged.
 
-use super::evaluate::qp_box;
 use super::problem::{Problem, SparseRow};
-use super::relaxation::{QpStatus, Relaxation, Stopper, Template};
 use std::collections::BTreeMap;
-use std::sync::Arc;
 
 /// Most cuts added per round.
 pub(crate) const CUTS_PER_ROUND: usize = 200;
-
-/// Most separation rounds (each one root relaxation).
-pub(crate) const ROUNDS: usize = 3;
 
 /// A candidate is kept only when its two ends differ by more than this, relative to
 /// `max(1, |l0|, |l1|)` (resp. the upper ends): a smaller change is a coefficient the
@@ -97,6 +91,17 @@ impl Candidates {
         self.found.len()
     }
 
+    /// The candidates, by binary and column.
+    pub fn iter(&self) -> impl Iterator<Item = ImpliedBound> + '_ {
+        self.found.iter().map(|(&(binary, column, upper), &(at_zero, at_one))| ImpliedBound {
+            binary,
+            column,
+            upper,
+            at_zero,
+            at_one,
+        })
+    }
+
     fn into_vec(self) -> Vec<ImpliedBound> {
         self.found
             .into_iter()
@@ -105,67 +110,38 @@ impl Candidates {
     }
 }
 
-/// What separation did.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub(crate) struct SeparationStats {
-    /// Candidates from probing.
+/// The candidates still to separate, at an open binary of the root box.
+#[derive(Debug)]
+pub(crate) struct Pool {
+    cuts: Vec<ImpliedBound>,
+    /// Candidates probing found (before the open-binary filter).
     pub candidates: usize,
-    /// Cuts added to the problem.
-    pub added: usize,
-    /// Root relaxations solved.
-    pub rounds: usize,
-    /// The root relaxation's value before the first cut and after the last, when solved.
-    pub values: Option<(f64, f64)>,
 }
 
-/// Separates `candidates` at the root box `lb`/`ub` of `p` and adds the violated ones to its
-/// rows (and column view). Stops early, keeping what was added, when a root relaxation does
-/// not solve or `stopper` stops it.
-pub(crate) fn separate(
-    p: &mut Problem,
-    candidates: Candidates,
-    lb: &[f64],
-    ub: &[f64],
-    stopper: Stopper,
-) -> Result<SeparationStats, String> {
-    let mut stats = SeparationStats { candidates: candidates.len(), ..SeparationStats::default() };
-    let open = |c: &ImpliedBound| lb[c.binary] == 0.0 && ub[c.binary] == 1.0;
-    let mut pool: Vec<ImpliedBound> = candidates.into_vec().into_iter().filter(open).collect();
-    for _ in 0..ROUNDS {
-        let (qlb, qub) = qp_box(p, lb, ub);
-        let mut relax = Relaxation::new(Arc::new(Template::new(p)), &qlb, &qub, stopper.clone());
-        let sol = relax.solve(&qlb, &qub)?;
-        if !matches!(sol.status, QpStatus::Solved | QpStatus::AlmostSolved) {
-            break;
-        }
-        stats.rounds += 1;
-        let value = p.objective(&sol.x);
-        stats.values = Some((stats.values.map_or(value, |v| v.0), value));
-        let mut violated: Vec<(f64, usize)> = pool
+impl Pool {
+    /// The candidates of `found` whose binary is open in the root box `lb`/`ub`.
+    pub fn new(found: Candidates, lb: &[f64], ub: &[f64]) -> Self {
+        let candidates = found.len();
+        let open = |c: &ImpliedBound| lb[c.binary] == 0.0 && ub[c.binary] == 1.0;
+        Pool { cuts: found.into_vec().into_iter().filter(open).collect(), candidates }
+    }
+
+    /// Removes and returns, as rows, the candidates the point `x` violates, the most violated
+    /// first, at most [`CUTS_PER_ROUND`].
+    pub fn take_violated(&mut self, x: &[f64]) -> Vec<SparseRow> {
+        let mut violated: Vec<(f64, usize)> = self
+            .cuts
             .iter()
             .enumerate()
-            .map(|(i, c)| (c.violation(&sol.x), i))
+            .map(|(i, c)| (c.violation(x), i))
             .filter(|&(v, _)| v > MIN_VIOLATION)
             .collect();
-        if violated.is_empty() {
-            break;
-        }
         violated.sort_by(|a, b| b.0.total_cmp(&a.0));
         violated.truncate(CUTS_PER_ROUND);
         let mut taken: Vec<usize> = violated.iter().map(|v| v.1).collect();
         taken.sort_unstable_by(|a, b| b.cmp(a));
-        for i in taken {
-            let cut = pool.swap_remove(i);
-            let row = cut.row();
-            let r = p.rows.len();
-            for &(j, a) in &row.coeffs {
-                p.col_rows[j].push((r, a));
-            }
-            p.rows.push(row);
-            stats.added += 1;
-        }
+        taken.into_iter().map(|i| self.cuts.swap_remove(i).row()).collect()
     }
-    Ok(stats)
 }
 
 #[cfg(test)]

@@ -7,7 +7,8 @@
 //!              ─► root probing (each open binary at 0 and at 1)        probing.rs
 //!              ─► binary coefficients shrunk to the root box           coefficients.rs
 //!              ─► on/off squares into perspective cones                perspective.rs
-//!              ─► implied-bound cuts the root relaxation violates (opt-in) implied_bounds.rs
+//!              ─► root cut loop (opt-in): implied-bound cuts,          root_cuts.rs, implied_bounds.rs
+//!                  c-MIR cuts over aggregated rows                     mir.rs
 //!              ─► row sides redundant over the root's QP box (opt-in)  redundant_rows.rs
 //!              ─► Search: select a batch of nodes                      search.rs, tree.rs
 //!                   └► per worker: path → propagation → Clarabel QP    evaluate.rs, relaxation.rs
@@ -134,6 +135,18 @@
 //!   rotation 15 → 7, the triangle 9 → 3, the sagittal wall at T = 10 884 → 316) and grows others
 //!   (the tool pivot 17 → 23 nodes, 0.14 → 0.41 s; the transverse wall 441 → 682), so it is off
 //!   (BENCHMARKS.md, "Coefficient tightening").
+//! - **c-MIR cuts at the root** ([`crate::BnbSettings::mir_cuts`], off by default): rows
+//!   aggregated along continuous columns strictly inside their bounds, each continuous column
+//!   replaced by its nearer simple bound or by a variable bound `x ≤ u₀ + (u₁ − u₀)·z` from root
+//!   probing, then complemented mixed-integer rounding with the best of a few divisors
+//!   (`mir.rs`; the loop is `root_cuts.rs`: at most 100 cuts per round, at most 6 rounds, until a
+//!   round raises the root value by under 0.1%). On MIPLIB it pays (`bnb` alone, release build,
+//!   one run each: lseu 12775 → 1667 nodes, 9.4 → 2.4 s; p0548 solved in 10.6 s where it stopped
+//!   at 30 s with a gap of 0.19; egout 46 → 10 nodes; bell5 slower, 21.7 s → past 30 s), and on
+//!   the planner's sagittal wall at T = 10 (root −2091.0 → −2044.5, 884 → 310 nodes, 26.2 →
+//!   14.3 s). On the T = 5 scenes it is within the noise or slower: the tool pivot 0.145 → 0.509 s
+//!   and the block lift 0.035 → 0.106 s (medians of 5), and the transverse wall at T = 10 grows
+//!   (441 → 603 nodes), so it is off (BENCHMARKS.md, "c-MIR cuts in `bnb`").
 //! - **Redundant row sides dropped from the node QPs** ([`crate::BnbSettings::drop_redundant_rows`],
 //!   off by default): an inequality side that holds over the root's QP box holds over every
 //!   node's (`redundant_rows.rs`), so the node QPs can leave it out and keep their optima; the
@@ -190,6 +203,7 @@ mod heuristics;
 mod implied_bounds;
 mod level_dive;
 mod log;
+mod mir;
 mod parallel;
 mod perspective;
 mod presolve;
@@ -198,6 +212,7 @@ mod problem;
 mod reduced_cost;
 mod redundant_rows;
 mod relaxation;
+mod root_cuts;
 mod search;
 mod tree;
 
@@ -282,7 +297,9 @@ pub fn solve_with_mode(
     }
     // the time limit and the caller's interrupt, for the root's own work before the search
     let stopper = relaxation::Stopper::new(opts.time_limit.map(|d| start + d), opts.interrupt.clone());
-    let mut implied = (opts.bnb.implied_bound_cuts && opts.bnb.probing).then(implied_bounds::Candidates::default);
+    // probing's implied bounds feed the implied-bound cuts and the c-MIR cuts' variable bounds
+    let mut implied = ((opts.bnb.implied_bound_cuts || opts.bnb.mir_cuts) && opts.bnb.probing)
+        .then(implied_bounds::Candidates::default);
     let probing = if opts.bnb.probing {
         let probe_start = Instant::now();
         match probing::probe(&p, &mut prop, &mut lb, &mut ub, implied.as_mut(), &stopper) {
@@ -308,13 +325,19 @@ pub fn solve_with_mode(
     if opts.bnb.perspective {
         p = perspective::apply(p, form, &mut lb, &mut ub);
     }
-    let separation = match implied {
-        Some(candidates) => {
-            let sep_start = Instant::now();
-            let st = implied_bounds::separate(&mut p, candidates, &lb, &ub, stopper).map_err(solver_error)?;
-            Some((st, sep_start.elapsed().as_secs_f64()))
-        }
-        None => None,
+    // (without integer columns there is nothing to round: no root relaxation is spent on it)
+    let with_mir = opts.bnb.mir_cuts && !p.int_cols.is_empty();
+    let separation = if (opts.bnb.implied_bound_cuts && implied.is_some()) || with_mir {
+        let sep_start = Instant::now();
+        let separators = root_cuts::Separators {
+            implied_bound_cuts: opts.bnb.implied_bound_cuts,
+            mir_cuts: with_mir,
+            candidates: implied,
+        };
+        let st = root_cuts::separate(&mut p, separators, &lb, &ub, stopper).map_err(solver_error)?;
+        Some((st, sep_start.elapsed().as_secs_f64()))
+    } else {
+        None
     };
     let sign = match form.sense {
         Sense::Minimize => 1.0,
@@ -361,10 +384,18 @@ pub fn solve_with_mode(
             Some((a, b)) => format!(", root relaxation {a:.6e} -> {b:.6e}"),
             None => String::new(),
         };
-        notes.push(format!(
-            "implied-bound cuts: {} candidate(s) from probing, {} added in {} root relaxation(s){values}, {secs:.3} s",
-            st.candidates, st.added, st.rounds
-        ));
+        if let Some((candidates, added)) = st.implied {
+            notes.push(format!(
+                "implied-bound cuts: {candidates} candidate(s) from probing, {added} added in {} root relaxation(s){values}, {secs:.3} s",
+                st.rounds
+            ));
+        }
+        if let Some((base_rows, added)) = st.mir {
+            notes.push(format!(
+                "c-MIR cuts: {added} added from {base_rows} aggregated base row(s), with {} variable bound(s) from probing, in {} root relaxation(s){values}, {secs:.3} s",
+                st.variable_bounds, st.rounds
+            ));
+        }
     }
     if let Some(st) = coefficients {
         notes.push(format!(

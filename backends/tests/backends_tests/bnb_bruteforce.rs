@@ -235,6 +235,23 @@ fn implied_bound_cuts_keep_every_optimum_and_fire() {
 }
 
 #[test]
+fn mir_cuts_keep_every_optimum_and_fire() {
+    // the separation must add cuts on some instances, or this test would not exercise them
+    let off = SolveOptions::default();
+    assert!(!off.bnb.mir_cuts, "off by default");
+    let mut on = SolveOptions::default();
+    on.bnb.mir_cuts = true;
+    let mut fired = 0;
+    setting_keeps_every_optimum(920..1010, &on, &off, "c-MIR cuts", |_, notes| {
+        // "c-MIR cuts: A added from B aggregated base row(s), ..."
+        if let Some(added) = note_count(notes, "c-MIR cuts: ", 0) {
+            fired += u64::from(added > 0);
+        }
+    });
+    assert!(fired >= 5, "cuts were added on {fired} instances");
+}
+
+#[test]
 fn dropping_redundant_rows_keeps_every_optimum_and_fires() {
     // the sides must be left out on some instances, or this test would not exercise it
     let off = SolveOptions::default();

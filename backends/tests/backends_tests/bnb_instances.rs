@@ -29,9 +29,58 @@ fn optima() -> HashMap<String, Option<f64>> {
 }
 
 fn solve(name: &str, seconds: f64) -> SolveReport {
+    solve_with(name, seconds, SolveOptions::default())
+}
+
+fn solve_with(name: &str, seconds: f64, opts: SolveOptions) -> SolveReport {
     let model = mico_dsl::io::read_mps_file(data_dir().join(format!("{name}.mps"))).expect("read MPS");
-    let opts = SolveOptions { time_limit: Some(Duration::from_secs_f64(seconds)), ..SolveOptions::default() };
+    let opts = SolveOptions { time_limit: Some(Duration::from_secs_f64(seconds)), ..opts };
     solve_model(&model, BackendKind::Bnb, &LowerOptions::default(), &opts).expect("solve")
+}
+
+/// The two values of the `c-MIR cuts:` note's root relaxation (`... -> ...`).
+fn mir_root_values(r: &SolveReport) -> (f64, f64) {
+    let note = r.notes.iter().find(|n| n.starts_with("c-MIR cuts: ")).unwrap_or_else(|| panic!("{:?}", r.notes));
+    let tail = note.split("root relaxation ").nth(1).unwrap_or_else(|| panic!("{note}"));
+    let mut v = tail.split(|c: char| c == ',' || c.is_whitespace()).filter(|w| !w.is_empty() && *w != "->");
+    let mut next = || v.next().and_then(|w| w.parse::<f64>().ok()).unwrap_or_else(|| panic!("{note}"));
+    (next(), next())
+}
+
+#[test]
+fn mir_cuts_lift_the_root_and_keep_the_known_optima() {
+    // egout and lseu are fixed-charge and knapsack structures where c-MIR cuts are known to
+    // close much of the root gap; the optima must not move, and the bound must stay below them
+    let optima = optima();
+    let mut on = SolveOptions::default();
+    on.bnb.mir_cuts = true;
+    for (name, seconds) in [("egout", 20.0), ("flugpl", 20.0), ("small_mip", 20.0), ("lseu", 8.0), ("p0548", 8.0)] {
+        let v = optima[name].expect("feasible instance");
+        let r = solve_with(name, seconds, on.clone());
+        let (before, after) = mir_root_values(&r);
+        assert!(after >= before - 1e-6 * before.abs().max(1.0), "{name}: root {before} -> {after}");
+        assert!(after <= v + 1e-6 * v.abs().max(1.0), "{name}: root {after} above the optimum {v}");
+        if let Some(b) = r.bound {
+            assert!(b <= v + 1e-6 * v.abs().max(1.0), "{name}: bound {b} above the known optimum {v}");
+        }
+        match r.status {
+            Status::Optimal => {
+                let got = r.objective.unwrap();
+                assert!(rel(got, v) <= 1e-6, "{name}: optimal {got} vs known {v}");
+            }
+            Status::TimeLimit if seconds < 20.0 => {
+                if let Some(o) = r.objective {
+                    assert!(o >= v - 1e-9 * v.abs().max(1.0), "{name}: incumbent {o} below the known optimum {v}");
+                }
+            }
+            s => panic!("{name}: {s} {:?}", r.notes),
+        }
+        if name == "egout" {
+            // 511.6 -> 545.1 in a release build, 59% of the gap to the optimum 568.1: at least a
+            // quarter of it must close
+            assert!(after - before >= 0.25 * (v - before), "egout: root {before} -> {after}, optimum {v}");
+        }
+    }
 }
 
 fn rel(a: f64, b: f64) -> f64 {
