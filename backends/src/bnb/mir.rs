@@ -220,9 +220,14 @@ impl Aggregate {
 }
 
 impl Separator<'_> {
-    /// How far column `j` is from its nearer bound at the point (infinite without bounds).
+    /// How far continuous column `j` is from its nearer bound at the point, simple or variable
+    /// (infinite without bounds).
     fn distance(&self, j: usize) -> f64 {
-        (self.x[j] - self.lb[j]).min(self.ub[j] - self.x[j])
+        match self.nearer_bound(j) {
+            Some((Bound::Simple(Side::Lower) | Bound::VarLower { .. }, v)) => self.x[j] - v,
+            Some((_, v)) => v - self.x[j],
+            None => f64::INFINITY,
+        }
     }
 
     /// Eliminates the aggregated row's continuous column farthest from its bounds with a row not
