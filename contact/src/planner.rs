@@ -50,7 +50,8 @@ impl Default for PlanOptions {
     }
 }
 
-/// The `bnb` settings the planner uses by default: the library's, without strong branching.
+/// The `bnb` settings the planner uses by default: the library's, without strong branching and
+/// without c-MIR cuts.
 ///
 /// A contact model's node relaxation is a conic program of some 500 columns; a strong-branching
 /// child stopped at 8 interior-point iterations mostly bounds nothing above its node (111 of
@@ -58,8 +59,14 @@ impl Default for PlanOptions {
 /// saves. With pseudocosts from the nodes alone the problem set's 9 decided scenes took 6.67 s
 /// in all against 8.31 s with strong branching stopped adaptively (medians of 5, interleaved;
 /// BENCHMARKS.md, "Strong branching on the planner").
+///
+/// The c-MIR cuts shrink most of the planner's trees (the 2-finger block pivot 43 → 31 nodes, the
+/// triangle 9 → 3, the sagittal wall at T = 10 884 → 308), but the separation's root relaxations
+/// and the heavier node QPs cost more than the nodes saved on the T = 5 scenes (the tool pivot
+/// 0.16–0.22 s → 0.54–0.60 s, the 2-finger lift 0.06 → 0.11–0.17 s; BENCHMARKS.md, "c-MIR cuts
+/// in `bnb`"), so the planner leaves them off.
 pub fn planner_bnb_settings() -> BnbSettings {
-    BnbSettings { strong_branching_candidates: 0, ..BnbSettings::default() }
+    BnbSettings { strong_branching_candidates: 0, mir_cuts: false, ..BnbSettings::default() }
 }
 
 /// Why planning failed to run (an infeasible scene is a result, not an error).

@@ -135,18 +135,21 @@
 //!   rotation 15 → 7, the triangle 9 → 3, the sagittal wall at T = 10 884 → 316) and grows others
 //!   (the tool pivot 17 → 23 nodes, 0.14 → 0.41 s; the transverse wall 441 → 682), so it is off
 //!   (BENCHMARKS.md, "Coefficient tightening").
-//! - **c-MIR cuts at the root** ([`crate::BnbSettings::mir_cuts`], off by default): rows
-//!   aggregated along continuous columns strictly inside their bounds, each continuous column
-//!   replaced by its nearer simple bound or by a variable bound `x ≤ u₀ + (u₁ − u₀)·z` from root
-//!   probing, then complemented mixed-integer rounding with the best of a few divisors
-//!   (`mir.rs`; the loop is `root_cuts.rs`: at most 100 cuts per round, at most 6 rounds, until a
-//!   round raises the root value by under 0.1%). On MIPLIB it pays (`bnb` alone, release build,
-//!   one run each: lseu 12775 → 1667 nodes, 9.4 → 2.4 s; p0548 solved in 10.6 s where it stopped
-//!   at 30 s with a gap of 0.19; egout 46 → 10 nodes; bell5 slower, 21.7 s → past 30 s), and on
-//!   the planner's sagittal wall at T = 10 (root −2091.0 → −2044.5, 884 → 310 nodes, 26.2 →
-//!   14.3 s). On the T = 5 scenes it is within the noise or slower: the tool pivot 0.145 → 0.509 s
-//!   and the block lift 0.035 → 0.106 s (medians of 5), and the transverse wall at T = 10 grows
-//!   (441 → 603 nodes), so it is off (BENCHMARKS.md, "c-MIR cuts in `bnb`").
+//! - **c-MIR cuts at the root** ([`crate::BnbSettings::mir_cuts`], on by default, off on the
+//!   planner): rows aggregated along continuous columns strictly inside their bounds (simple,
+//!   or variable bounds `x ≤ u₀ + (u₁ − u₀)·z` from root probing), each continuous column
+//!   replaced by the nearer of those bounds, then complemented mixed-integer rounding with the
+//!   best of a few divisors (`mir.rs`; the loop is `root_cuts.rs`: at most 100 cuts per round,
+//!   at most 6 rounds, until a round raises the root value by under 0.1%). On MIPLIB every tree
+//!   shrinks or stays (`bnb` alone, release build, one run each: egout 46 → 2 nodes, its root
+//!   511.6 → 568.10 against the optimum 568.10; lseu 12775 → 1667 nodes, 9.4 → 2.4 s; bell5
+//!   12062 → 5645 nodes, 21.7 → 15.6 s; p0548 decided in 10.6 s where it stopped at 30 s with a
+//!   gap of 0.19; flugpl 73 → 87 nodes, 0.02 s). On the planner's scenes most trees shrink too
+//!   (the 2-finger block pivot 43 → 31 nodes, the triangle 9 → 3, the sagittal wall at T = 10
+//!   884 → 308, 26.2 → 16.9 s), but on the T = 5 scenes the separation's root relaxations and the
+//!   heavier node QPs cost more than they save (the tool pivot 0.16–0.22 → 0.54–0.60 s, medians
+//!   of 3), so the planner turns them off (`mico_contact::planner::planner_bnb_settings`;
+//!   BENCHMARKS.md, "c-MIR cuts in `bnb`").
 //! - **Redundant row sides dropped from the node QPs** ([`crate::BnbSettings::drop_redundant_rows`],
 //!   off by default): an inequality side that holds over the root's QP box holds over every
 //!   node's (`redundant_rows.rs`), so the node QPs can leave it out and keep their optima; the

@@ -237,10 +237,10 @@ fn implied_bound_cuts_keep_every_optimum_and_fire() {
 #[test]
 fn mir_cuts_keep_every_optimum_and_fire() {
     // the separation must add cuts on some instances, or this test would not exercise them
-    let off = SolveOptions::default();
-    assert!(!off.bnb.mir_cuts, "off by default");
-    let mut on = SolveOptions::default();
-    on.bnb.mir_cuts = true;
+    let on = SolveOptions::default();
+    assert!(on.bnb.mir_cuts, "on by default");
+    let mut off = SolveOptions::default();
+    off.bnb.mir_cuts = false;
     let mut fired = 0;
     setting_keeps_every_optimum(920..1010, &on, &off, "c-MIR cuts", |_, notes| {
         // "c-MIR cuts: A added from B aggregated base row(s), ..."

@@ -52,8 +52,8 @@ fn mir_cuts_lift_the_root_and_keep_the_known_optima() {
     // egout and lseu are fixed-charge and knapsack structures where c-MIR cuts are known to
     // close much of the root gap; the optima must not move, and the bound must stay below them
     let optima = optima();
-    let mut on = SolveOptions::default();
-    on.bnb.mir_cuts = true;
+    let on = SolveOptions::default();
+    assert!(on.bnb.mir_cuts, "on by default");
     for (name, seconds) in [("egout", 20.0), ("flugpl", 20.0), ("small_mip", 20.0), ("lseu", 8.0), ("p0548", 8.0)] {
         let v = optima[name].expect("feasible instance");
         let r = solve_with(name, seconds, on.clone());

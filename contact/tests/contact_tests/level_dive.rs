@@ -16,8 +16,12 @@ use std::time::Duration;
 /// without; the limit only keeps a stuck solve from stalling the tests.
 const TIME_LIMIT: Duration = Duration::from_secs(60);
 
+/// The library's `bnb` settings with the level dive on or off, and without c-MIR cuts (as on the
+/// planner): with them the lift's root relaxation is already the optimum (BENCHMARKS.md, "c-MIR
+/// cuts in `bnb`"), and the level dive would have nothing to settle.
 fn solve(backend: BackendKind, level_dive: bool) -> Plan {
-    plan_with_bnb_settings("block_lift_2f", backend, BnbSettings { level_dive, ..BnbSettings::default() }, TIME_LIMIT)
+    let bnb = BnbSettings { level_dive, mir_cuts: false, ..BnbSettings::default() };
+    plan_with_bnb_settings("block_lift_2f", backend, bnb, TIME_LIMIT)
 }
 
 /// The Clarabel solves of a `bnb` report (its `relaxations: N Clarabel solves` note).
