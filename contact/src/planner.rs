@@ -61,10 +61,10 @@ impl Default for PlanOptions {
 /// BENCHMARKS.md, "Strong branching on the planner").
 ///
 /// The c-MIR cuts shrink most of the planner's trees (the 2-finger block pivot 43 → 31 nodes, the
-/// triangle 9 → 3, the sagittal wall at T = 10 884 → 308), but the separation's root relaxations
+/// triangle 9 → 5, the sagittal wall at T = 10 884 → 429), but the separation's root relaxations
 /// and the heavier node QPs cost more than the nodes saved on the T = 5 scenes (the tool pivot
-/// 0.16–0.22 s → 0.54–0.60 s, the 2-finger lift 0.06 → 0.11–0.17 s; BENCHMARKS.md, "c-MIR cuts
-/// in `bnb`"), so the planner leaves them off.
+/// 0.142 s → 0.338 s, the 2-finger lift 0.034 → 0.117 s, medians of 3; BENCHMARKS.md, "c-MIR
+/// cuts in `bnb`"), so the planner leaves them off.
 pub fn planner_bnb_settings() -> BnbSettings {
     BnbSettings { strong_branching_candidates: 0, mir_cuts: false, ..BnbSettings::default() }
 }

@@ -21,7 +21,7 @@ pub(crate) const ROUNDS: usize = 3;
 pub(crate) const MIR_ROUNDS: usize = 6;
 
 /// Most c-MIR cuts added per round.
-pub(crate) const MIR_CUTS_PER_ROUND: usize = 100;
+pub(crate) const MIR_CUTS_PER_ROUND: usize = 30;
 
 /// A round that raises the root value by less than this, relative to `max(1, |value|)`, ends
 /// the loop when c-MIR cuts take part.

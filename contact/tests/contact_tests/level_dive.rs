@@ -17,8 +17,9 @@ use std::time::Duration;
 const TIME_LIMIT: Duration = Duration::from_secs(60);
 
 /// The library's `bnb` settings with the level dive on or off, and without c-MIR cuts (as on the
-/// planner): with them the lift's root relaxation is already the optimum (BENCHMARKS.md, "c-MIR
-/// cuts in `bnb`"), and the level dive would have nothing to settle.
+/// planner): the cuts take the lift's root relaxation to within 3e-5 of the optimum, so that a
+/// rounding of the root point can decide it before the level dive runs (BENCHMARKS.md, "c-MIR
+/// cuts in `bnb`"), and this test is about the level dive.
 fn solve(backend: BackendKind, level_dive: bool) -> Plan {
     let bnb = BnbSettings { level_dive, mir_cuts: false, ..BnbSettings::default() };
     plan_with_bnb_settings("block_lift_2f", backend, bnb, TIME_LIMIT)
