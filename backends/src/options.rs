@@ -155,7 +155,7 @@ pub struct BnbSettings {
     /// with the best of a few divisors (see the backend's documentation). At most 30 per
     /// round for at most 6 rounds, stopping when a round raises the root value by under 0.1%.
     /// On by default: on the MIPLIB instances of `tests/data` every tree shrinks or stays (egout
-    /// 46 → 2 nodes, lseu 12775 → 1667, bell5 12062 → 4281, p0548 decided in 5.9 s instead of
+    /// 46 → 2 nodes, lseu 12775 → 1677, bell5 12062 → 4281, p0548 decided in 7.4 s instead of
     /// undecided at 30 s, flugpl 73 → 87). The planner turns them off
     /// (`mico_contact::planner::planner_bnb_settings`: on its T = 5 scenes they cost more than
     /// they save).

@@ -60,11 +60,11 @@ impl Default for PlanOptions {
 /// in all against 8.31 s with strong branching stopped adaptively (medians of 5, interleaved;
 /// BENCHMARKS.md, "Strong branching on the planner").
 ///
-/// The c-MIR cuts shrink most of the planner's trees (the 2-finger block pivot 43 → 31 nodes, the
-/// triangle 9 → 5, the sagittal wall at T = 10 884 → 429), but the separation's root relaxations
+/// The c-MIR cuts shrink most of the planner's trees (the 2-finger block pivot 43 → 35 nodes, the
+/// triangle 9 → 5, the sagittal wall at T = 10 884 → 414), but the separation's root relaxations
 /// and the heavier node QPs cost more than the nodes saved on the T = 5 scenes (the tool pivot
-/// 0.142 s → 0.338 s, the 2-finger lift 0.034 → 0.117 s, medians of 3; BENCHMARKS.md, "c-MIR
-/// cuts in `bnb`"), so the planner leaves them off.
+/// 0.14–0.16 s → 0.41 s, the 2-finger lift 0.035 → 0.12–0.14 s, medians of 3; BENCHMARKS.md,
+/// "c-MIR cuts in `bnb`"), so the planner leaves them off.
 pub fn planner_bnb_settings() -> BnbSettings {
     BnbSettings { strong_branching_candidates: 0, mir_cuts: false, ..BnbSettings::default() }
 }

@@ -45,8 +45,14 @@ const MAX_FRAC: f64 = 0.99;
 /// Coefficients under this (after scaling the largest to 1) are relaxed away with a bound.
 const MIN_COEF: f64 = 1e-6;
 
-/// A column is *at* a bound within this, relative to `max(1, |bound|)`.
+/// A column is *at* a bound within this, relative to `max(1, |x_j|)`.
 const AT_BOUND: f64 = 1e-9;
+
+/// A coefficient of an aggregated row at most this fraction of the sum of the magnitudes that
+/// made it (`Σ |λ·a_j|` over the rows added) is cancellation noise: it is relaxed away with the
+/// column's bound instead of being rounded (a noise coefficient taken as a divisor gives cuts
+/// that cut off feasible points).
+const NOISE: f64 = 1e-9;
 
 /// Two cuts whose normals have a cosine above this are treated as the same cut.
 const MAX_PARALLEL: f64 = 0.995;
@@ -179,9 +185,11 @@ pub(crate) fn separate(
     (select(cuts, limit), stats)
 }
 
-/// A dense aggregated row `Σ a_j x_j ≤ β` with the list of its touched columns.
+/// A dense aggregated row `Σ a_j x_j ≤ β` with the list of its touched columns, and for each
+/// coefficient the sum of the magnitudes added into it (to tell cancellation noise from a value).
 struct Aggregate {
     a: Vec<f64>,
+    mag: Vec<f64>,
     touched: Vec<usize>,
     seen: Vec<bool>,
     beta: f64,
@@ -189,12 +197,13 @@ struct Aggregate {
 
 impl Aggregate {
     fn new(n: usize) -> Self {
-        Aggregate { a: vec![0.0; n], touched: Vec::new(), seen: vec![false; n], beta: 0.0 }
+        Aggregate { a: vec![0.0; n], mag: vec![0.0; n], touched: Vec::new(), seen: vec![false; n], beta: 0.0 }
     }
 
     fn clear(&mut self) {
         for &j in &self.touched {
             self.a[j] = 0.0;
+            self.mag[j] = 0.0;
             self.seen[j] = false;
         }
         self.touched.clear();
@@ -210,12 +219,14 @@ impl Aggregate {
                 self.touched.push(j);
             }
             self.a[j] += lambda * a;
+            self.mag[j] += (lambda * a).abs();
         }
         self.beta += rhs;
     }
 
-    fn terms(&self) -> impl Iterator<Item = (usize, f64)> + '_ {
-        self.touched.iter().map(|&j| (j, self.a[j])).filter(|&(_, a)| a != 0.0)
+    /// The nonzero terms `(column, coefficient, magnitude)`.
+    fn terms_with_magnitudes(&self) -> impl Iterator<Item = (usize, f64, f64)> + '_ {
+        self.touched.iter().map(|&j| (j, self.a[j], self.mag[j])).filter(|&(_, a, _)| a != 0.0)
     }
 }
 
@@ -234,9 +245,9 @@ impl Separator<'_> {
     /// yet used; false when every continuous column is at a bound or none can be eliminated.
     fn extend(&self, agg: &mut Aggregate, used: &mut Vec<usize>) -> bool {
         let mut cols: Vec<(f64, usize, f64)> = agg
-            .terms()
-            .filter(|&(j, _)| !self.p.integer[j])
-            .map(|(j, a)| (self.distance(j), j, a))
+            .terms_with_magnitudes()
+            .filter(|&(j, a, mag)| !self.p.integer[j] && a.abs() > NOISE * mag)
+            .map(|(j, a, _)| (self.distance(j), j, a))
             .filter(|&(d, j, _)| d > AT_BOUND * self.x[j].abs().max(1.0))
             .collect();
         cols.sort_by(|a, b| b.0.total_cmp(&a.0));
@@ -276,11 +287,26 @@ impl Separator<'_> {
     /// bound or no integer column is left.
     fn distances(&self, agg: &Aggregate) -> Option<Distances> {
         let mut d = Distances { ints: Vec::new(), conts: Vec::new(), beta: agg.beta };
-        // integer coefficients, with what variable bounds move onto binaries
-        let mut int_terms: Vec<(usize, f64)> = Vec::new();
-        for (j, a) in agg.terms() {
+        // integer coefficients `(column, coefficient, magnitude)`, with what variable bounds
+        // move onto binaries, merged per column
+        let mut int_terms: Vec<(usize, f64, f64)> = Vec::new();
+        let add_int = |terms: &mut Vec<(usize, f64, f64)>, j: usize, a: f64, mag: f64| match terms
+            .iter_mut()
+            .find(|t| t.0 == j)
+        {
+            Some(t) => {
+                t.1 += a;
+                t.2 += mag;
+            }
+            None => terms.push((j, a, mag)),
+        };
+        for (j, a, mag) in agg.terms_with_magnitudes() {
             if self.p.integer[j] {
-                int_terms.push((j, a));
+                add_int(&mut int_terms, j, a, mag);
+                continue;
+            }
+            if a.abs() <= NOISE * mag {
+                d.beta -= self.relaxed_away(j, a)?;
                 continue;
             }
             let (bound, value) = self.nearer_bound(j)?;
@@ -293,20 +319,22 @@ impl Separator<'_> {
                 Bound::Simple(_) => d.beta -= a * value,
                 Bound::VarLower { binary, at_zero, slope } | Bound::VarUpper { binary, at_zero, slope } => {
                     d.beta -= a * at_zero;
-                    match int_terms.iter_mut().find(|t| t.0 == binary) {
-                        Some(t) => t.1 += a * slope,
-                        None => int_terms.push((binary, a * slope)),
-                    }
+                    add_int(&mut int_terms, binary, a * slope, (a * slope).abs());
                 }
             }
             if coef < 0.0 {
                 d.conts.push((j, bound, coef, dist));
             }
         }
-        // a binary of a variable bound may also be a term of the row: merge before rounding
-        for (j, a) in int_terms {
+        // a binary of a variable bound may also be a term of the row: merged above, and what
+        // cancelled to noise is relaxed away
+        for (j, a, mag) in int_terms {
             let (l, u, xj) = (self.lb[j], self.ub[j], self.x[j]);
             if a == 0.0 {
+                continue;
+            }
+            if a.abs() <= NOISE * mag {
+                d.beta -= self.relaxed_away(j, a)?;
                 continue;
             }
             if l == u {
@@ -337,6 +365,13 @@ impl Separator<'_> {
             }
         }
         (!d.ints.is_empty() && d.beta.is_finite()).then_some(d)
+    }
+
+    /// The least value of the term `a·x_j` over the column's bounds, which the right-hand side
+    /// gives up when the term is dropped; `None` when that bound is infinite.
+    fn relaxed_away(&self, j: usize, a: f64) -> Option<f64> {
+        let bound = if a > 0.0 { self.lb[j] } else { self.ub[j] };
+        bound.is_finite().then_some(a * bound)
     }
 
     /// The bound of continuous column `j` nearest the point, simple or variable, with its value
@@ -425,15 +460,19 @@ impl Separator<'_> {
         let (g, h, rhs) = rounded(d, delta)?;
         let mut coeffs: Vec<(usize, f64)> = Vec::with_capacity(g.len() + 2 * h.len());
         let mut ub = rhs;
+        // the size of what the right-hand side was summed from, for the slack against rounding
+        let mut ub_mag = rhs.abs();
         for (&(j, side, _, _), &c) in d.ints.iter().zip(&g) {
             match side {
                 Side::Lower => {
                     coeffs.push((j, c));
                     ub += c * self.lb[j];
+                    ub_mag += (c * self.lb[j]).abs();
                 }
                 Side::Upper => {
                     coeffs.push((j, -c));
                     ub -= c * self.ub[j];
+                    ub_mag += (c * self.ub[j]).abs();
                 }
             }
         }
@@ -442,22 +481,26 @@ impl Separator<'_> {
                 Bound::Simple(Side::Lower) => {
                     coeffs.push((j, c));
                     ub += c * self.lb[j];
+                    ub_mag += (c * self.lb[j]).abs();
                 }
                 Bound::Simple(Side::Upper) => {
                     coeffs.push((j, -c));
                     ub -= c * self.ub[j];
+                    ub_mag += (c * self.ub[j]).abs();
                 }
                 // c·s with s = x − at_zero − slope·z
                 Bound::VarLower { binary, at_zero, slope } => {
                     coeffs.push((j, c));
                     coeffs.push((binary, -c * slope));
                     ub += c * at_zero;
+                    ub_mag += (c * at_zero).abs();
                 }
                 // c·s with s = at_zero + slope·z − x
                 Bound::VarUpper { binary, at_zero, slope } => {
                     coeffs.push((j, -c));
                     coeffs.push((binary, c * slope));
                     ub -= c * at_zero;
+                    ub_mag += (c * at_zero).abs();
                 }
             }
         }
@@ -476,6 +519,7 @@ impl Separator<'_> {
             return None;
         }
         ub /= scale;
+        ub_mag /= scale;
         let mut kept = Vec::with_capacity(coeffs.len());
         for (j, c) in coeffs {
             let c = c / scale;
@@ -489,9 +533,10 @@ impl Separator<'_> {
                 return None;
             }
             ub -= c * bound;
+            ub_mag += (c * bound).abs();
         }
         // a little slack against the rounding of the arithmetic above
-        ub += 1e-9 * ub.abs().max(1.0);
+        ub += 1e-9 * ub_mag.max(1.0);
         let act: f64 = kept.iter().map(|&(j, c)| c * self.x[j]).sum();
         let norm = kept.iter().map(|&(_, c)| c * c).sum::<f64>().sqrt();
         let efficacy = (act - ub) / norm;
@@ -642,6 +687,24 @@ mod tests {
         assert!(close(ub, -1.0), "{coeffs:?} ≤ {ub}");
     }
 
+    #[test]
+    fn cancellation_noise_is_never_rounded() {
+        // x + 0.7z = 0.3 and the same row times 3 (x ∈ [−100, 100], z ∈ {0..3}): eliminating x
+        // leaves z the coefficient 2.1 − 3·0.7 ≈ 4e-16 and β ≈ 1e-16, whose quotient is O(1);
+        // rounded, it gave both z ≤ 0 and z ≥ 1. Every cut must hold at every (0.3 − 0.7z, z).
+        let rows = vec![row(vec![(0, 1.0), (1, 0.7)], 0.3, 0.3), row(vec![(0, 3.0), (1, 2.1)], 0.9, 0.9)];
+        let p = Problem::rows_for_tests(2, &[1], rows, vec![], vec![-100.0, 0.0], vec![100.0, 3.0]);
+        let (cuts, _) = separate(&p, &[0.09, 0.3], (&p.lb, &p.ub), &VariableBounds::default(), 2, 10);
+        for cut in &cuts {
+            for z in 0..=3 {
+                let z = f64::from(z);
+                let at = [0.3 - 0.7 * z, z];
+                let act: f64 = cut.row.coeffs.iter().map(|&(j, c)| c * at[j]).sum();
+                assert!(act <= cut.row.ub + 1e-9, "{:?} cuts off {at:?}", cut.row);
+            }
+        }
+    }
+
     /// The feasible interval of the continuous column 0 of `p` with the integer columns at
     /// `ints` (columns 1..), or `None` when empty.
     fn interval(p: &Problem, ints: &[f64]) -> Option<(f64, f64)> {
@@ -674,7 +737,9 @@ mod tests {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(300))]
+        // instances without a feasible point are rejected (there is nothing to check): allow
+        // many, so that 300 are checked
+        #![proptest_config(ProptestConfig { cases: 300, max_global_rejects: 100_000, ..ProptestConfig::default() })]
 
         /// One continuous column in [0, 10], 2–4 binaries and an integer in 0..=3, random rows and
         /// a random point; variable bounds computed by enumeration. Every cut holds at every
@@ -684,13 +749,17 @@ mod tests {
         fn every_cut_holds_at_every_feasible_point(
             binaries in 2usize..=4,
             coefs in proptest::collection::vec(proptest::collection::vec(-6i32..=6, 6), 2..=5),
-            sides in proptest::collection::vec((-20i32..=20, 0u8..3), 5),
+            sides in proptest::collection::vec((-20i32..=20, 0u8..4), 5),
             point in proptest::collection::vec(0.0f64..1.0, 6),
+            tenths in proptest::bool::ANY,
+            duplicate in 0u8..4,
         ) {
             let n = binaries + 2;
             let mut rows = Vec::new();
+            // multiples of 0.5 are exact in binary, multiples of 0.7 are not (cancellation noise)
+            let unit = if tenths { 0.7 } else { 0.5 };
             for (k, c) in coefs.iter().enumerate() {
-                let coeffs: Vec<(usize, f64)> = (0..n).map(|j| (j, f64::from(c[j]) * 0.5)).filter(|t| t.1 != 0.0).collect();
+                let coeffs: Vec<(usize, f64)> = (0..n).map(|j| (j, f64::from(c[j]) * unit)).filter(|t| t.1 != 0.0).collect();
                 if coeffs.is_empty() {
                     continue;
                 }
@@ -700,9 +769,15 @@ mod tests {
                 let (lb, ub) = match kind {
                     0 => (f64::NEG_INFINITY, s + 6.0),
                     1 => (s - 6.0, f64::INFINITY),
-                    _ => (s - 3.0, s + 3.0),
+                    2 => (s - 3.0, s + 3.0),
+                    _ => (s * 0.1, s * 0.1),
                 };
                 rows.push(row(coeffs, lb, ub));
+            }
+            // the first row again, scaled by 3, 1.3 or 0.7 (linearly dependent rows)
+            if let (Some(first), Some(k)) = (rows.first().cloned(), [None, Some(3.0), Some(1.3), Some(0.7)][usize::from(duplicate)]) {
+                let coeffs = first.coeffs.iter().map(|&(j, a)| (j, a * k)).collect();
+                rows.push(row(coeffs, first.lb * k, first.ub * k));
             }
             let int: Vec<usize> = (1..n).collect();
             let mut lb = vec![0.0; n];

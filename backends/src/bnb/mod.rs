@@ -140,17 +140,17 @@
 //!   or variable bounds `x ≤ u₀ + (u₁ − u₀)·z` from root probing), each continuous column
 //!   replaced by the nearer of those bounds, then complemented mixed-integer rounding with the
 //!   best of a few divisors (`mir.rs`; the loop is `root_cuts.rs`: at most 30 cuts per round,
-//!   at most 6 rounds, until a round raises the root value by under 0.1%). On MIPLIB every tree
-//!   shrinks or stays (`bnb` alone, release build, one run each: egout 46 → 2 nodes, its root
-//!   511.6 → 568.09 against the optimum 568.10; lseu 12775 → 1667 nodes, 9.4 → 2.2 s; bell5
-//!   12062 → 4281 nodes, 21.7 → 11.2 s; p0548 decided in 5.9 s where it stopped at 30 s with a
-//!   gap of 0.19; flugpl 73 → 87 nodes, 0.02 s). 30 cuts per round did better there than 100
-//!   (p0548 1029 nodes, bell5 5645). On the planner's scenes most trees shrink too (the 2-finger
-//!   block pivot 43 → 31 nodes, the triangle 9 → 5, the sagittal wall at T = 10 884 → 429,
-//!   26.2 → 13.9 s), but on the T = 5 scenes the separation's root relaxations and the heavier
-//!   node QPs cost more than they save (the tool pivot 0.142 → 0.338 s, the tool slide 0.055 →
-//!   0.187 s, medians of 3), so the planner turns them off
-//!   (`mico_contact::planner::planner_bnb_settings`; BENCHMARKS.md, "c-MIR cuts in `bnb`").
+//!   at most 6 rounds, until a round raises the root value by under 0.1%). Coefficients that
+//!   aggregation cancelled to rounding noise are relaxed away with their bounds, never rounded.
+//!   On MIPLIB every tree shrinks or stays (`bnb` alone, release build, one run each: egout 46 →
+//!   2 nodes; lseu 12775 → 1677 nodes, 9.4 → 2.1 s; bell5 12062 → 4281 nodes, 21.7 → 10.8 s;
+//!   p0548 decided in 7.4 s where it stopped at 30 s with a gap of 0.19; flugpl 73 → 87 nodes,
+//!   0.02 s). On the planner's scenes most trees shrink too (the 2-finger block pivot 43 → 35
+//!   nodes, the triangle 9 → 5, the sagittal wall at T = 10 884 → 414, 26.2 → 13.3 s), but on
+//!   the T = 5 scenes the separation's root relaxations and the heavier node QPs cost more than
+//!   they save (the tool pivot 0.14–0.16 → 0.41 s, the tool slide 0.06–0.08 → 0.19 s, medians of
+//!   3), so the planner turns them off (`mico_contact::planner::planner_bnb_settings`;
+//!   BENCHMARKS.md, "c-MIR cuts in `bnb`").
 //! - **Redundant row sides dropped from the node QPs** ([`crate::BnbSettings::drop_redundant_rows`],
 //!   off by default): an inequality side that holds over the root's QP box holds over every
 //!   node's (`redundant_rows.rs`), so the node QPs can leave it out and keep their optima; the

@@ -98,8 +98,8 @@ pub(crate) fn separate(
             new_rows.extend(rows);
         }
         if let Some(st) = stats.mir.as_mut() {
-            let (cuts, found) = mir::separate(p, &sol.x, (lb, ub), &vbs, model_rows, MIR_CUTS_PER_ROUND);
-            st.0 += found.base_rows;
+            let (cuts, work) = mir::separate(p, &sol.x, (lb, ub), &vbs, model_rows, MIR_CUTS_PER_ROUND);
+            st.0 += work.base_rows;
             st.1 += cuts.len();
             new_rows.extend(cuts.into_iter().map(|c| c.row));
         }
