@@ -91,22 +91,19 @@ impl Candidates {
         self.found.len()
     }
 
-    /// The candidates, by binary and column.
-    pub fn iter(&self) -> impl Iterator<Item = ImpliedBound> + '_ {
-        self.found.iter().map(|(&(binary, column, upper), &(at_zero, at_one))| ImpliedBound {
-            binary,
-            column,
-            upper,
-            at_zero,
-            at_one,
-        })
-    }
-
-    fn into_vec(self) -> Vec<ImpliedBound> {
+    /// The candidates whose binary is open in the root box `lb`/`ub` (a binary fixed since it was
+    /// probed gives no choice to encode), by binary and column.
+    pub fn at_open_binaries<'a>(&'a self, lb: &'a [f64], ub: &'a [f64]) -> impl Iterator<Item = ImpliedBound> + 'a {
         self.found
-            .into_iter()
-            .map(|((binary, column, upper), (at_zero, at_one))| ImpliedBound { binary, column, upper, at_zero, at_one })
-            .collect()
+            .iter()
+            .map(|(&(binary, column, upper), &(at_zero, at_one))| ImpliedBound {
+                binary,
+                column,
+                upper,
+                at_zero,
+                at_one,
+            })
+            .filter(move |c| lb[c.binary] == 0.0 && ub[c.binary] == 1.0)
     }
 }
 
@@ -120,10 +117,8 @@ pub(crate) struct Pool {
 
 impl Pool {
     /// The candidates of `found` whose binary is open in the root box `lb`/`ub`.
-    pub fn new(found: Candidates, lb: &[f64], ub: &[f64]) -> Self {
-        let candidates = found.len();
-        let open = |c: &ImpliedBound| lb[c.binary] == 0.0 && ub[c.binary] == 1.0;
-        Pool { cuts: found.into_vec().into_iter().filter(open).collect(), candidates }
+    pub fn new(found: &Candidates, lb: &[f64], ub: &[f64]) -> Self {
+        Pool { cuts: found.at_open_binaries(lb, ub).collect(), candidates: found.len() }
     }
 
     /// Removes and returns, as rows, the candidates the point `x` violates, the most violated
@@ -174,7 +169,7 @@ mod tests {
         c.record(&p, 1, (&l0, &u0), (&l1, &u1));
         // x₀'s both ends (0 → 2 and 3 → 8); x₂'s upper end is infinite at 1, its lower end equal;
         // the binary itself is no candidate
-        let v = c.into_vec();
+        let v: Vec<ImpliedBound> = c.at_open_binaries(&p.lb, &p.ub).collect();
         assert_eq!(v.len(), 2, "{v:?}");
         assert!(v.iter().all(|b| b.column == 0 && b.binary == 1));
         let mut c = Candidates::default();

@@ -72,8 +72,6 @@ pub(crate) struct MirCut {
 pub(crate) struct MirStats {
     /// Base rows the rounding ran on.
     pub base_rows: usize,
-    /// Cuts found (before the parallelism filter).
-    pub found: usize,
 }
 
 /// How a column enters the rounding: its distance to the lower bound (`x = l + d`) or to the
@@ -114,10 +112,8 @@ impl VariableBounds {
     /// The candidates of `found` whose binary is open in the root box `lb`/`ub`, by column.
     pub fn new(n: usize, found: &Candidates, lb: &[f64], ub: &[f64]) -> Self {
         let mut per_column = vec![Vec::new(); n];
-        for c in found.iter() {
-            if lb[c.binary] == 0.0 && ub[c.binary] == 1.0 {
-                per_column[c.column].push(c);
-            }
+        for c in found.at_open_binaries(lb, ub) {
+            per_column[c.column].push(c);
         }
         VariableBounds { per_column }
     }
@@ -134,7 +130,9 @@ struct Separator<'a> {
     lb: &'a [f64],
     ub: &'a [f64],
     x: &'a [f64],
-    vbs: &'a VariableBounds,
+    /// For each continuous column, its bound nearest `x` (simple or variable) with its value at
+    /// `x` ([`nearer_bound`]); `None` for integer columns and columns without bounds.
+    nearest: Vec<Option<(Bound, f64)>>,
     /// Activity of each model row at `x`.
     activity: Vec<f64>,
     model_rows: usize,
@@ -153,7 +151,8 @@ pub(crate) fn separate(
 ) -> (Vec<MirCut>, MirStats) {
     let x: Vec<f64> = (0..p.n).map(|j| x[j].max(lb[j]).min(ub[j])).collect();
     let activity = p.rows[..model_rows].iter().map(|r| r.coeffs.iter().map(|&(j, a)| a * x[j]).sum()).collect();
-    let sep = Separator { p, lb, ub, x: &x, vbs, activity, model_rows };
+    let nearest = (0..p.n).map(|j| if p.integer[j] { None } else { nearer_bound(j, &x, (lb, ub), vbs) }).collect();
+    let sep = Separator { p, lb, ub, x: &x, nearest, activity, model_rows };
     let mut stats = MirStats::default();
     let mut cuts = Vec::new();
     let mut agg = Aggregate::new(p.n);
@@ -181,7 +180,6 @@ pub(crate) fn separate(
             }
         }
     }
-    stats.found = cuts.len();
     (select(cuts, limit), stats)
 }
 
@@ -234,7 +232,7 @@ impl Separator<'_> {
     /// How far continuous column `j` is from its nearer bound at the point, simple or variable
     /// (infinite without bounds).
     fn distance(&self, j: usize) -> f64 {
-        match self.nearer_bound(j) {
+        match self.nearest[j] {
             Some((Bound::Simple(Side::Lower) | Bound::VarLower { .. }, v)) => self.x[j] - v,
             Some((_, v)) => v - self.x[j],
             None => f64::INFINITY,
@@ -309,7 +307,7 @@ impl Separator<'_> {
                 d.beta -= self.relaxed_away(j, a)?;
                 continue;
             }
-            let (bound, value) = self.nearer_bound(j)?;
+            let (bound, value) = self.nearest[j]?;
             let xj = self.x[j];
             let (coef, dist) = match bound {
                 Bound::Simple(Side::Lower) | Bound::VarLower { .. } => (a, xj - value),
@@ -372,29 +370,6 @@ impl Separator<'_> {
     fn relaxed_away(&self, j: usize, a: f64) -> Option<f64> {
         let bound = if a > 0.0 { self.lb[j] } else { self.ub[j] };
         bound.is_finite().then_some(a * bound)
-    }
-
-    /// The bound of continuous column `j` nearest the point, simple or variable, with its value
-    /// at the point; `None` when the column has neither kind.
-    fn nearer_bound(&self, j: usize) -> Option<(Bound, f64)> {
-        let xj = self.x[j];
-        let mut lower = (Bound::Simple(Side::Lower), self.lb[j]);
-        let mut upper = (Bound::Simple(Side::Upper), self.ub[j]);
-        for vb in self.vbs.per_column.get(j).map_or(&[][..], Vec::as_slice) {
-            let slope = vb.at_one - vb.at_zero;
-            let value = vb.at_zero + slope * self.x[vb.binary];
-            if vb.upper && value < upper.1 {
-                upper = (Bound::VarUpper { binary: vb.binary, at_zero: vb.at_zero, slope }, value);
-            } else if !vb.upper && value > lower.1 {
-                lower = (Bound::VarLower { binary: vb.binary, at_zero: vb.at_zero, slope }, value);
-            }
-        }
-        match (lower.1.is_finite(), upper.1.is_finite()) {
-            (false, false) => None,
-            (true, false) => Some(lower),
-            (false, true) => Some(upper),
-            (true, true) => Some(if xj - lower.1 <= upper.1 - xj { lower } else { upper }),
-        }
     }
 
     /// The most efficacious c-MIR cut of the base row, in the problem's columns.
@@ -542,6 +517,29 @@ impl Separator<'_> {
         let efficacy = (act - ub) / norm;
         (efficacy >= MIN_EFFICACY)
             .then_some(MirCut { row: SparseRow { coeffs: kept, lb: f64::NEG_INFINITY, ub }, efficacy })
+    }
+}
+
+/// The bound of continuous column `j` nearest the point `x`, simple (from `lb`/`ub`) or variable
+/// (from `vbs`), with its value at `x`; `None` when the column has neither kind.
+fn nearer_bound(j: usize, x: &[f64], (lb, ub): (&[f64], &[f64]), vbs: &VariableBounds) -> Option<(Bound, f64)> {
+    let xj = x[j];
+    let mut lower = (Bound::Simple(Side::Lower), lb[j]);
+    let mut upper = (Bound::Simple(Side::Upper), ub[j]);
+    for vb in vbs.per_column.get(j).map_or(&[][..], Vec::as_slice) {
+        let slope = vb.at_one - vb.at_zero;
+        let value = vb.at_zero + slope * x[vb.binary];
+        if vb.upper && value < upper.1 {
+            upper = (Bound::VarUpper { binary: vb.binary, at_zero: vb.at_zero, slope }, value);
+        } else if !vb.upper && value > lower.1 {
+            lower = (Bound::VarLower { binary: vb.binary, at_zero: vb.at_zero, slope }, value);
+        }
+    }
+    match (lower.1.is_finite(), upper.1.is_finite()) {
+        (false, false) => None,
+        (true, false) => Some(lower),
+        (false, true) => Some(upper),
+        (true, true) => Some(if xj - lower.1 <= upper.1 - xj { lower } else { upper }),
     }
 }
 

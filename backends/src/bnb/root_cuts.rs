@@ -67,7 +67,8 @@ pub(crate) fn separate(
         (Some(c), true) => VariableBounds::new(p.n, c, lb, ub),
         _ => VariableBounds::default(),
     };
-    let mut pool = separators.candidates.filter(|_| separators.implied_bound_cuts).map(|c| Pool::new(c, lb, ub));
+    let mut pool =
+        separators.candidates.as_ref().filter(|_| separators.implied_bound_cuts).map(|c| Pool::new(c, lb, ub));
     let mut stats = CutStats {
         implied: pool.as_ref().map(|p| (p.candidates, 0)),
         mir: with_mir.then_some((0, 0)),
