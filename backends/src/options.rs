@@ -169,6 +169,14 @@ pub struct BnbSettings {
     /// trees change, and on the planner's 2-finger rotation the last-level dive then misses the
     /// optimum at the root (15 → 23 nodes; BENCHMARKS.md, "Redundant row sides").
     pub drop_redundant_rows: bool,
+    /// Let Clarabel refine each KKT solve of the node QPs iteratively (Clarabel's own default).
+    /// Off by default: a node's bound comes from its multipliers by weak duality, with the
+    /// residual bounded over the node's box ([`crate::bnb`]), so it does not rest on the
+    /// accuracy of the linear solves, and the refinement's extra triangular solves and
+    /// matrix products cost 35–45% of the planner's time while the interior-point
+    /// iteration counts stay the same (the 2-finger rotation 556 iterations with it, 554
+    /// without; BENCHMARKS.md, "Clarabel's iterative refinement").
+    pub iterative_refinement: bool,
 }
 
 impl Default for BnbSettings {
@@ -193,6 +201,7 @@ impl Default for BnbSettings {
             implied_bound_cuts: false,
             mir_cuts: true,
             drop_redundant_rows: false,
+            iterative_refinement: false,
         }
     }
 }

@@ -31,7 +31,8 @@ pub struct SolverArgs {
 
 /// `--reduced-costs`, `--strong-branching-candidates`, `--strong-branching-iterations`,
 /// `--adaptive-strong-branching`, `--dive-after-level-dive`, `--last-level-dive`, `--probing`,
-/// `--coefficient-tightening`, `--implied-bound-cuts`, `--mir-cuts`, `--drop-redundant-rows`: the `bnb` settings a user can
+/// `--coefficient-tightening`, `--implied-bound-cuts`, `--mir-cuts`, `--drop-redundant-rows`,
+/// `--iterative-refinement`: the `bnb` settings a user can
 /// change from the command line (shared by `solve`, `mps` and `bench`). A flag left out keeps the default of the context:
 /// the planner's (`PlanOptions::default().solve.bnb`, i.e.
 /// [`mico::contact::planner::planner_bnb_settings`]) for a scene, the library's for an MPS file.
@@ -83,6 +84,10 @@ pub struct BnbArgs {
     /// `off`; the same relaxation optima either way, with fewer rows) [default: off]
     #[arg(long, value_parser = super::solve::parse_on_off, action = clap::ArgAction::Set)]
     pub drop_redundant_rows: Option<bool>,
+    /// `bnb`: let Clarabel refine each KKT solve of the node QPs iteratively (`on` or `off`;
+    /// the bounds stay valid either way, from the multipliers by weak duality) [default: off]
+    #[arg(long, value_parser = super::solve::parse_on_off, action = clap::ArgAction::Set)]
+    pub iterative_refinement: Option<bool>,
 }
 
 impl BnbArgs {
@@ -107,6 +112,7 @@ impl BnbArgs {
             implied_bound_cuts: self.implied_bound_cuts.unwrap_or(defaults.implied_bound_cuts),
             mir_cuts: self.mir_cuts.unwrap_or(defaults.mir_cuts),
             drop_redundant_rows: self.drop_redundant_rows.unwrap_or(defaults.drop_redundant_rows),
+            iterative_refinement: self.iterative_refinement.unwrap_or(defaults.iterative_refinement),
             ..defaults
         }
     }
@@ -129,12 +135,13 @@ impl BnbArgs {
             )
         };
         format!(
-            "bnb: root probing {}, coefficient tightening {}, implied-bound cuts {}, c-MIR cuts {}, redundant rows dropped {}, reduced-cost tightening {}, {strong}, root dive after a level dive's point {}, last-level dive {}",
+            "bnb: root probing {}, coefficient tightening {}, implied-bound cuts {}, c-MIR cuts {}, redundant rows dropped {}, Clarabel iterative refinement {}, reduced-cost tightening {}, {strong}, root dive after a level dive's point {}, last-level dive {}",
             on_off(s.probing),
             on_off(s.coefficient_tightening),
             on_off(s.implied_bound_cuts),
             on_off(s.mir_cuts),
             on_off(s.drop_redundant_rows),
+            on_off(s.iterative_refinement),
             on_off(s.reduced_cost_tightening),
             on_off(s.dive_after_level_dive),
             on_off(s.last_level_dive)

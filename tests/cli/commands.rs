@@ -406,7 +406,7 @@ fn reduced_costs_flag_reaches_bnb_and_verbose_prints_its_note() {
     assert!(
         o.status.success()
             && table.contains(
-                "bnb: root probing on, coefficient tightening on, implied-bound cuts off, c-MIR cuts off, redundant rows dropped off, reduced-cost tightening off, no strong branching, root dive after a level dive's point off, last-level dive on"
+                "bnb: root probing on, coefficient tightening on, implied-bound cuts off, c-MIR cuts off, redundant rows dropped off, Clarabel iterative refinement off, reduced-cost tightening off, no strong branching, root dive after a level dive's point off, last-level dive on"
             ),
         "{table}"
     );
@@ -740,4 +740,29 @@ fn dropping_redundant_rows_is_off_by_default_and_keeps_the_optimum() {
     let o = mico(&args);
     let table = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success() && table.contains("redundant rows dropped on,"), "{table}");
+}
+
+#[test]
+fn iterative_refinement_is_off_by_default_and_keeps_the_optimum() {
+    if !mico::backends::BackendKind::Bnb.is_compiled() {
+        return;
+    }
+    let scene = root().join("contact/scenes/tool_pivot_1f.toml").display().to_string();
+    let (default, objective, _) = solve_bnb_verbose(&scene, &[]);
+    let (on, on_objective, _) = solve_bnb_verbose(&scene, &["--iterative-refinement", "on"]);
+    // the relaxations' note reads the setting back from the solvers that ran
+    let relaxations = |out: &str| {
+        out.lines().find(|l| l.starts_with("note       relaxations: ")).unwrap_or_else(|| panic!("{out}")).to_string()
+    };
+    assert!(relaxations(&default).ends_with("Clarabel iterative refinement off"), "{default}");
+    assert!(relaxations(&on).ends_with("Clarabel iterative refinement on"), "{on}");
+    let tol = 1e-6 * objective.abs().max(1.0);
+    assert!((objective - on_objective).abs() <= tol, "the same optimum: {objective} against {on_objective}");
+    let err = fails(&["solve", &scene, "--iterative-refinement", "always"]);
+    assert!(err.contains("--iterative-refinement") && err.contains("expected `on` or `off`"), "{err}");
+    let args =
+        ["bench", "--only", "block_lift_1f", "--repeat", "1", "--backends", "bnb", "--iterative-refinement", "on"];
+    let o = mico(&args);
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success() && table.contains("Clarabel iterative refinement on,"), "{table}");
 }

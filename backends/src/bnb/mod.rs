@@ -51,7 +51,19 @@
 //!   40 / 80 / 160 / 320 / 640 columns, against 0.36 / 0.78 / 1.52 / 3.1 / 6.8 ms when the
 //!   Clarabel solver is rebuilt for every node: updating in place is 11–20% faster (the saved
 //!   part is Clarabel's setup: equilibration, KKT assembly, symbolic factorisation), so it is
-//!   what the backend does ([`RelaxationMode::UpdateInPlace`]).
+//!   what the backend does ([`RelaxationMode::UpdateInPlace`]). (These figures were taken
+//!   with Clarabel's iterative refinement on, before the next item.)
+//! - **Clarabel's iterative refinement off** ([`crate::BnbSettings::iterative_refinement`]).
+//!   A node's bound comes from its multipliers by weak duality, with the residual bounded over
+//!   the node's box (see "Bounds" above), so it does not rest on how accurately each KKT
+//!   system is solved; the interior-point method still converges in the same number of
+//!   iterations (the 2-finger rotation: 556 with refinement, 554 without). The refinement's
+//!   extra triangular solves and matrix products were 35–45% of the planner's time: `bnb`
+//!   alone, medians of 5 measured twice, the 2-finger block pivot 0.46 → 0.28 s, the rotation
+//!   0.39 → 0.23 s, the tool pivot 0.14 → 0.085 s, the triangle 0.155 → 0.087 s, each with the
+//!   same tree; at T = 10 the transverse wall 9.98 → 5.79 s (441 nodes both), the sagittal wall
+//!   23.2 → 10.6 s (884 → 737 nodes); on MIPLIB every instance keeps its optimum
+//!   (BENCHMARKS.md, "Clarabel's iterative refinement").
 //! - **Node throughput** (most-fractional, best-bound, heuristics off): about 3000 / 1500 / 680 /
 //!   315 / 130 nodes/s at those sizes, i.e. a node costs about one relaxation; the tree's own
 //!   work (paths, propagation, bounds, selection) and the deeper nodes' extra iterations add at most
@@ -337,6 +349,7 @@ pub fn solve_with_mode(
             implied_bound_cuts: opts.bnb.implied_bound_cuts,
             mir_cuts: with_mir,
             candidates: implied,
+            iterative_refinement: opts.bnb.iterative_refinement,
         };
         let st = root_cuts::separate(&mut p, separators, &lb, &ub, stopper).map_err(solver_error)?;
         Some((st, sep_start.elapsed().as_secs_f64()))
@@ -568,6 +581,12 @@ impl NodeRelaxation {
     pub fn root_box(&self) -> (Vec<f64>, Vec<f64>) {
         let n = self.p.perspective.form_cols;
         (self.p.lb[..n].to_vec(), self.p.ub[..n].to_vec())
+    }
+
+    /// Turns Clarabel's iterative refinement of the KKT solves on or off for the following
+    /// solves (off by default, as in the backend: [`crate::BnbSettings::iterative_refinement`]).
+    pub fn set_iterative_refinement(&mut self, on: bool) {
+        self.worker.relax.set_iterative_refinement(on);
     }
 
     /// Caps the interior-point iterations of the following solves (`None`: no cap), as strong

@@ -211,14 +211,17 @@ impl Template {
     }
 }
 
-/// Clarabel settings for node solves: quiet, presolve off (required for `update_b`).
-fn settings() -> Result<DefaultSettings<f64>, String> {
+/// Clarabel settings for node solves: quiet, presolve off (required for `update_b`), and
+/// iterative refinement of the KKT solves only when asked for
+/// ([`crate::BnbSettings::iterative_refinement`]).
+fn settings(iterative_refinement: bool) -> Result<DefaultSettings<f64>, String> {
     DefaultSettingsBuilder::default()
         .verbose(false)
         .presolve_enable(false)
         .input_sparse_dropzeros(false)
         .max_iter(200)
         .max_threads(1)
+        .iterative_refinement_enable(iterative_refinement)
         .build()
         .map_err(|e| format!("Clarabel settings: {e}"))
 }
@@ -247,6 +250,9 @@ pub(crate) struct Relaxation {
     pub iteration_cap: Option<u32>,
     /// The cap as the termination callback reads it (`u32::MAX`: none).
     cap_for_callback: Arc<AtomicU32>,
+    /// Clarabel refines each KKT solve iteratively
+    /// ([`crate::BnbSettings::iterative_refinement`]); see [`Relaxation::set_iterative_refinement`].
+    iterative_refinement: bool,
 }
 
 impl Relaxation {
@@ -267,6 +273,7 @@ impl Relaxation {
             builds: 0,
             iteration_cap: None,
             cap_for_callback: Arc::new(AtomicU32::new(u32::MAX)),
+            iterative_refinement: false,
         };
         for j in 0..n {
             r.has_lb[j] = lb[j].is_finite();
@@ -274,6 +281,21 @@ impl Relaxation {
         }
         r.relayout(lb, ub);
         r
+    }
+
+    /// Turns Clarabel's iterative refinement of the KKT solves on or off (off when built); a
+    /// change takes effect from the next solve, with a new solver.
+    pub fn set_iterative_refinement(&mut self, on: bool) {
+        if self.iterative_refinement != on {
+            self.iterative_refinement = on;
+            self.solver = None;
+        }
+    }
+
+    /// Whether the KKT solves are refined: the built solver's own setting, or the one the next
+    /// build takes.
+    pub fn refines(&self) -> bool {
+        self.solver.as_ref().map_or(self.iterative_refinement, |s| s.settings().iterative_refinement_enable)
     }
 
     /// The model-row sides, in the order of [`QpSolution::z`].
@@ -393,8 +415,8 @@ impl Relaxation {
             cones.push(SupportedConeT::NonnegativeConeT(m - t.n_eq - n_cone_rows));
         }
         cones.extend((0..t.perspective.terms.len()).map(|_| SupportedConeT::SecondOrderConeT(3)));
-        let mut solver =
-            DefaultSolver::new(&t.p, &t.q, &a, &b, &cones, settings()?).map_err(|e| format!("Clarabel setup: {e}"))?;
+        let mut solver = DefaultSolver::new(&t.p, &t.q, &a, &b, &cones, settings(self.iterative_refinement)?)
+            .map_err(|e| format!("Clarabel setup: {e}"))?;
         let stop = self.stopper.clone();
         let cap = self.cap_for_callback.clone();
         solver.set_termination_callback(move |info: &DefaultInfo<f64>| {

@@ -50,6 +50,8 @@ pub(crate) struct Separators {
     pub mir_cuts: bool,
     /// Root probing's implied bounds.
     pub candidates: Option<Candidates>,
+    /// The root relaxations refine their KKT solves ([`crate::BnbSettings::iterative_refinement`]).
+    pub iterative_refinement: bool,
 }
 
 /// Runs the loop on `p` at the root box `lb`/`ub` with the separators asked for, adding the
@@ -81,6 +83,7 @@ pub(crate) fn separate(
     for _ in 0..rounds {
         let (qlb, qub) = qp_box(p, lb, ub);
         let mut relax = Relaxation::new(Arc::new(Template::new(p)), &qlb, &qub, stopper.clone());
+        relax.set_iterative_refinement(separators.iterative_refinement);
         let sol = relax.solve(&qlb, &qub)?;
         if !matches!(sol.status, QpStatus::Solved | QpStatus::AlmostSolved) {
             break;

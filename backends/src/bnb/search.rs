@@ -173,6 +173,7 @@ impl<'a> Search<'a> {
             .map(|_| {
                 let mut w = Worker::new(p, template.clone(), &root_lb, &root_ub, stopper.clone(), tol.feas);
                 w.relax.mode = mode;
+                w.relax.set_iterative_refinement(opts.bnb.iterative_refinement);
                 w
             })
             .collect();
@@ -625,14 +626,15 @@ impl<'a> Search<'a> {
             st.unconfirmed_infeasible, st.rejected_almost, st.propagation_prunes
         ));
         self.notes.push(format!(
-            "relaxations: {} Clarabel solves ({} strong-branching, {} of them stopped at their iteration cap, {} of those with a bound not above their node's and no pseudocost recorded), {} failed; {} solver build(s) across {} worker(s)",
+            "relaxations: {} Clarabel solves ({} strong-branching, {} of them stopped at their iteration cap, {} of those with a bound not above their node's and no pseudocost recorded), {} failed; {} solver build(s) across {} worker(s); Clarabel iterative refinement {}",
             st.solves,
             st.strong,
             st.capped,
             st.uninformative,
             st.failed,
             builds,
-            self.workers.len()
+            self.workers.len(),
+            if self.workers.iter().all(|w| w.relax.refines()) { "on" } else { "off" }
         ));
         if let Some((nodes, uninformative, strong)) = self.strong_stopped {
             self.notes.push(format!(

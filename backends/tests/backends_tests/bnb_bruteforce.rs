@@ -252,6 +252,26 @@ fn mir_cuts_keep_every_optimum_and_fire() {
 }
 
 #[test]
+fn iterative_refinement_keeps_every_optimum() {
+    // the node bounds come from the multipliers by weak duality, so the linear solves' accuracy
+    // must not change a verdict or an optimum: both settings against the enumeration
+    let off = SolveOptions::default();
+    assert!(!off.bnb.iterative_refinement, "off by default");
+    let mut on = SolveOptions::default();
+    on.bnb.iterative_refinement = true;
+    let mut searched = 0;
+    setting_keeps_every_optimum(1010..1100, &on, &off, "iterative refinement on", |_, notes| {
+        // the relaxations' note says which way the solver ran (no note when presolve decided
+        // the instance before the search)
+        if let Some(note) = notes.iter().find(|n| n.starts_with("relaxations: ")) {
+            assert!(note.ends_with("Clarabel iterative refinement on"), "{note}");
+            searched += 1;
+        }
+    });
+    assert!(searched >= 45, "the search ran on {searched} instances");
+}
+
+#[test]
 fn dropping_redundant_rows_keeps_every_optimum_and_fires() {
     // the sides must be left out on some instances, or this test would not exercise it
     let off = SolveOptions::default();

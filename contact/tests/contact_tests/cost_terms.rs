@@ -20,7 +20,12 @@ fn solve(backend: BackendKind, cost: CostTerms) -> (Status, Option<f64>) {
     let scene = load("triangle_pivot_2f");
     let opts = PlanOptions {
         backend,
-        solve: SolveOptions { time_limit: Some(TIME_LIMIT), ..SolveOptions::default() },
+        // the planner's own solver settings (c-MIR cuts off on `bnb`), as `mico solve` has them.
+        // With the library's (cuts on) `bnb` ends at 0.0553807356, 1.2e-6 below HiGHS's bound
+        // 0.0553807997 and 1.4e-6 below HiGHS's optimum, at a point whose rows hold to 1.1e-9:
+        // on an objective this small next to its terms, such violations are worth about 1e-6 of
+        // it, the size of the comparison below (the session note of 2026-12-24, fourth session)
+        solve: SolveOptions { time_limit: Some(TIME_LIMIT), ..PlanOptions::default().solve },
         formulation: FormulationOptions { cost, ..FormulationOptions::default() },
         ..PlanOptions::default()
     };
