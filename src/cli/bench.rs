@@ -11,7 +11,7 @@
 //! limit is not repeated: its time is the limit); the table shows the median time.
 
 use super::solve::{bounds_report, parse_symmetry, ModelArgs, Symmetry};
-use super::solver_args::{check_output_path, time_limit, BnbArgs};
+use super::solver_args::{check_output_path, time_limit, validate_flags, BnbArgs};
 use super::CliResult;
 use indicatif::{ProgressBar, ProgressStyle};
 use mico::backends::BackendKind;
@@ -44,6 +44,13 @@ pub struct Args {
     /// Per-solve time limit in seconds.
     #[arg(long, default_value_t = 20.0)]
     time_limit: f64,
+    /// Relative gap of every solve (as `mico solve --gap`).
+    #[arg(long, default_value_t = 1e-6)]
+    gap: f64,
+    /// Threads per backend of every solve (as `mico solve --threads`; a race runs each backend
+    /// with this many).
+    #[arg(long, default_value_t = 1)]
+    threads: usize,
     /// Torque formulations to compare, comma-separated among `body`, `paper`.
     #[arg(long, value_delimiter = ',', default_value = "body")]
     formulations: Vec<String>,
@@ -128,6 +135,12 @@ pub fn run(a: Args) -> CliResult {
     no_repeats("--only", a.only.as_deref().unwrap_or_default(), String::clone)?;
     no_repeats("--formulations", &a.formulations, String::clone)?;
     no_repeats("--symmetry", &a.symmetry, |x| x.name().to_string())?;
+    // --gap and --threads checked before any work, as `mico solve` checks them
+    validate_flags(&mico::backends::SolveOptions {
+        rel_gap: a.gap,
+        threads: a.threads,
+        ..PlanOptions::default().solve
+    })?;
     no_repeats("--disjunctions", &a.disjunctions, ToString::to_string)?;
     let backends: Vec<BackendKind> = match &a.backends {
         Some(list) => list.iter().map(|s| s.parse()).collect::<Result<_, _>>()?,
@@ -245,6 +258,8 @@ pub fn run(a: Args) -> CliResult {
                 // the planner's defaults, with the bench's time limit and bnb flags on top
                 let mut opts = PlanOptions { backend, formulation, ..PlanOptions::default() };
                 opts.solve.time_limit = time_limit(Some(a.time_limit))?;
+                opts.solve.rel_gap = a.gap;
+                opts.solve.threads = a.threads;
                 opts.solve.bnb = a.bnb.settings(opts.solve.bnb.clone());
                 let run = |opts: &PlanOptions| -> Result<(Plan, f64, u32), Box<dyn std::error::Error>> {
                     // a race returns before its loser stops: no run may share the cores with it
@@ -311,6 +326,7 @@ pub fn run(a: Args) -> CliResult {
         on_off(m.torque_hull)
     );
     println!("{}", a.bnb.describe(PlanOptions::default().solve.bnb));
+    println!("relative gap {:e}, {} thread(s) per backend", a.gap, a.threads);
     print!("{}", table(&rows, a.repeat, a.time_limit));
     if let Some(p) = &a.csv {
         std::fs::write(p, csv(&rows)).map_err(|e| format!("cannot write `{}`: {e}", p.display()))?;

@@ -167,22 +167,27 @@ impl SolverArgs {
             bnb: self.bnb.settings(defaults.bnb.clone()),
             ..defaults
         };
-        // the library's check, its messages in terms of these flags
-        opts.validate().map_err(|e| -> Box<dyn Error> {
-            let invalid =
-                |flag: &str, value: String, expected: &str| format!("{flag} {value} is invalid: expected {expected}");
-            match e {
-                BackendError::InvalidOption { option: "rel_gap", value, expected } => {
-                    invalid("--gap", value, expected).into()
-                }
-                BackendError::InvalidOption { option: "threads", value, expected } => {
-                    invalid("--threads", value, expected).into()
-                }
-                other => other.into(),
-            }
-        })?;
+        validate_flags(&opts)?;
         Ok(opts)
     }
+}
+
+/// The library's check of `opts` ([`SolveOptions::validate`]), its messages in terms of the
+/// command-line flags (`--gap`, `--threads`); shared by `solve`, `mps` and `bench`.
+pub fn validate_flags(opts: &SolveOptions) -> Result<(), Box<dyn Error>> {
+    opts.validate().map_err(|e| -> Box<dyn Error> {
+        let invalid =
+            |flag: &str, value: String, expected: &str| format!("{flag} {value} is invalid: expected {expected}");
+        match e {
+            BackendError::InvalidOption { option: "rel_gap", value, expected } => {
+                invalid("--gap", value, expected).into()
+            }
+            BackendError::InvalidOption { option: "threads", value, expected } => {
+                invalid("--threads", value, expected).into()
+            }
+            other => other.into(),
+        }
+    })
 }
 
 /// Prints the `race` line (who won, how the others ended) and the `shared` line (the points the
