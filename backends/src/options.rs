@@ -177,6 +177,13 @@ pub struct BnbSettings {
     /// iteration counts stay the same (the 2-finger rotation 556 iterations with it, 554
     /// without; BENCHMARKS.md, "Clarabel's iterative refinement").
     pub iterative_refinement: bool,
+    /// Bound each node, before its relaxation, by its parent's multipliers over its own
+    /// propagated box (the weak-duality minorant behind the parent's bound holds for any box),
+    /// and close it without the relaxation when that reaches the incumbent (see the backend's
+    /// documentation). The same optimum; on the planner's T = 5 scenes 0–17% fewer
+    /// interior-point iterations (the 2-finger block pivot 800 → 664, 7 of its 43 nodes closed
+    /// so), at T = 10 2–7% (BENCHMARKS.md, "The parent's dual bound").
+    pub parent_dual_bounds: bool,
 }
 
 impl Default for BnbSettings {
@@ -202,6 +209,7 @@ impl Default for BnbSettings {
             mir_cuts: true,
             drop_redundant_rows: false,
             iterative_refinement: false,
+            parent_dual_bounds: true,
         }
     }
 }

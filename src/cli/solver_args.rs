@@ -32,7 +32,7 @@ pub struct SolverArgs {
 /// `--reduced-costs`, `--strong-branching-candidates`, `--strong-branching-iterations`,
 /// `--adaptive-strong-branching`, `--dive-after-level-dive`, `--last-level-dive`, `--probing`,
 /// `--coefficient-tightening`, `--implied-bound-cuts`, `--mir-cuts`, `--drop-redundant-rows`,
-/// `--iterative-refinement`: the `bnb` settings a user can
+/// `--iterative-refinement`, `--parent-dual-bounds`: the `bnb` settings a user can
 /// change from the command line (shared by `solve`, `mps` and `bench`). A flag left out keeps the default of the context:
 /// the planner's (`PlanOptions::default().solve.bnb`, i.e.
 /// [`mico::contact::planner::planner_bnb_settings`]) for a scene, the library's for an MPS file.
@@ -88,6 +88,11 @@ pub struct BnbArgs {
     /// the bounds stay valid either way, from the multipliers by weak duality) [default: off]
     #[arg(long, value_parser = super::solve::parse_on_off, action = clap::ArgAction::Set)]
     pub iterative_refinement: Option<bool>,
+    /// `bnb`: bound each node by its parent's multipliers over its own propagated box before
+    /// its relaxation, closing it without one when that reaches the incumbent (`on` or `off`;
+    /// the same optimum either way) [default: on]
+    #[arg(long, value_parser = super::solve::parse_on_off, action = clap::ArgAction::Set)]
+    pub parent_dual_bounds: Option<bool>,
 }
 
 impl BnbArgs {
@@ -113,6 +118,7 @@ impl BnbArgs {
             mir_cuts: self.mir_cuts.unwrap_or(defaults.mir_cuts),
             drop_redundant_rows: self.drop_redundant_rows.unwrap_or(defaults.drop_redundant_rows),
             iterative_refinement: self.iterative_refinement.unwrap_or(defaults.iterative_refinement),
+            parent_dual_bounds: self.parent_dual_bounds.unwrap_or(defaults.parent_dual_bounds),
             ..defaults
         }
     }
@@ -135,13 +141,14 @@ impl BnbArgs {
             )
         };
         format!(
-            "bnb: root probing {}, coefficient tightening {}, implied-bound cuts {}, c-MIR cuts {}, redundant rows dropped {}, Clarabel iterative refinement {}, reduced-cost tightening {}, {strong}, root dive after a level dive's point {}, last-level dive {}",
+            "bnb: root probing {}, coefficient tightening {}, implied-bound cuts {}, c-MIR cuts {}, redundant rows dropped {}, Clarabel iterative refinement {}, parent dual bounds {}, reduced-cost tightening {}, {strong}, root dive after a level dive's point {}, last-level dive {}",
             on_off(s.probing),
             on_off(s.coefficient_tightening),
             on_off(s.implied_bound_cuts),
             on_off(s.mir_cuts),
             on_off(s.drop_redundant_rows),
             on_off(s.iterative_refinement),
+            on_off(s.parent_dual_bounds),
             on_off(s.reduced_cost_tightening),
             on_off(s.dive_after_level_dive),
             on_off(s.last_level_dive)

@@ -406,7 +406,7 @@ fn reduced_costs_flag_reaches_bnb_and_verbose_prints_its_note() {
     assert!(
         o.status.success()
             && table.contains(
-                "bnb: root probing on, coefficient tightening on, implied-bound cuts off, c-MIR cuts off, redundant rows dropped off, Clarabel iterative refinement off, reduced-cost tightening off, no strong branching, root dive after a level dive's point off, last-level dive on"
+                "bnb: root probing on, coefficient tightening on, implied-bound cuts off, c-MIR cuts off, redundant rows dropped off, Clarabel iterative refinement off, parent dual bounds on, reduced-cost tightening off, no strong branching, root dive after a level dive's point off, last-level dive on"
             ),
         "{table}"
     );
@@ -786,4 +786,29 @@ fn bench_takes_the_gap_and_threads_of_solve_and_checks_them_first() {
         let err = fails(&["bench", "--only", "block_lift_1f", flag, value]);
         assert!(err.contains(&format!("{flag} {value} is invalid")) && err.contains(expected), "{err}");
     }
+}
+
+#[test]
+fn parent_dual_bounds_are_on_by_default_and_keep_the_optimum() {
+    if !mico::backends::BackendKind::Bnb.is_compiled() {
+        return;
+    }
+    // the 2-finger block pivot: 7 of its 43 nodes close by their parent's bound in a release
+    // build (BENCHMARKS.md, "The parent's dual bound")
+    let scene = root().join("contact/scenes/block_pivot_2f.toml").display().to_string();
+    let (default, objective, _) = solve_bnb_verbose(&scene, &[]);
+    let (off, off_objective, _) = solve_bnb_verbose(&scene, &["--parent-dual-bounds", "off"]);
+    let prefix = "note       parent dual bounds: ";
+    let note = default.lines().find_map(|l| l.strip_prefix(prefix)).unwrap_or_else(|| panic!("{default}"));
+    assert!(note_word(note, 0) > 0, "{note}");
+    assert!(!off.contains(prefix), "{off}");
+    let tol = 1e-6 * objective.abs().max(1.0);
+    assert!((objective - off_objective).abs() <= tol, "the same optimum: {objective} against {off_objective}");
+    let err = fails(&["solve", &scene, "--parent-dual-bounds", "maybe"]);
+    assert!(err.contains("--parent-dual-bounds") && err.contains("expected `on` or `off`"), "{err}");
+    let args =
+        ["bench", "--only", "block_lift_1f", "--repeat", "1", "--backends", "bnb", "--parent-dual-bounds", "off"];
+    let o = mico(&args);
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success() && table.contains("parent dual bounds off,"), "{table}");
 }

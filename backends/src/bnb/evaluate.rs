@@ -15,6 +15,7 @@
 
 use super::bound::{dual_bound, farkas_holds, ray_holds, ConeDuals};
 use super::branching::{choose, ChildEval, ChildSpec, NodeView, Observation, Pseudocosts};
+use super::parent_bound::ParentBound;
 use super::presolve::Propagator;
 use super::problem::Problem;
 use super::reduced_cost::{tighten, Tightening};
@@ -149,6 +150,9 @@ pub(crate) struct EvalStats {
     pub uninformative: u64,
     /// Nodes pruned by propagation.
     pub propagation_prunes: u64,
+    /// Nodes closed by their parent's dual bound over their propagated box, without a
+    /// relaxation ([`crate::BnbSettings::parent_dual_bounds`]).
+    pub parent_bound_closures: u64,
     /// Integer columns narrowed by their reduced costs (summed over nodes).
     pub reduced_cost_fixings: u64,
     /// Relaxations solved again because reduced-cost tightening moved the box off the point.
@@ -176,6 +180,7 @@ impl EvalStats {
         self.capped += o.capped;
         self.uninformative += o.uninformative;
         self.propagation_prunes += o.propagation_prunes;
+        self.parent_bound_closures += o.parent_bound_closures;
         self.reduced_cost_fixings += o.reduced_cost_fixings;
         self.reduced_cost_resolves += o.reduced_cost_resolves;
         self.dives_skipped += o.dives_skipped;
@@ -200,6 +205,8 @@ pub(crate) struct Outcome {
     /// A lower bound on the part of the node that reduced-cost tightening cut away (`+∞` when
     /// none): not infeasible, only not improving, so it stays in the global bound.
     pub excluded: f64,
+    /// The node's dual bound for its children ([`crate::BnbSettings::parent_dual_bounds`]).
+    pub parent_bound: Option<Arc<ParentBound>>,
 }
 
 /// What reduced-cost tightening left of a node.
@@ -415,6 +422,7 @@ impl Worker {
             observations: Vec::new(),
             stats: EvalStats::default(),
             excluded: f64::INFINITY,
+            parent_bound: None,
         };
         let mut lb = sh.root_lb.to_vec();
         let mut ub = sh.root_ub.to_vec();
@@ -425,7 +433,25 @@ impl Worker {
         }
         let is_root = out.node.path.is_none();
         let seeds_opt = if is_root { None } else { Some(&seeds[..]) };
-        let res = self.propagate_and_solve(p, &mut lb, &mut ub, seeds_opt)?;
+        if self.prop.run(p, &mut lb, &mut ub, seeds_opt).is_err() {
+            self.stats.propagation_prunes += 1;
+            out.verdict = Verdict::Infeasible;
+            out.stats = self.take_stats();
+            return Ok(out);
+        }
+        // the parent's multipliers over this node's propagated box: closed without a relaxation
+        // when that already reaches the incumbent (parent_bound.rs)
+        if let Some(pb) = out.node.parent_bound.take() {
+            let from_parent = pb.over(&lb, &ub);
+            out.node.bound = out.node.bound.max(from_parent);
+            if sh.tol.prunes(out.node.bound, sh.incumbent) {
+                self.stats.parent_bound_closures += 1;
+                out.verdict = Verdict::Closed { unresolved: false };
+                out.stats = self.take_stats();
+                return Ok(out);
+            }
+        }
+        let res = self.solve_box(p, &lb, &ub)?;
         let (bound, x, usable, reduced_costs) = match res {
             BoxResult::Infeasible => {
                 out.verdict = Verdict::Infeasible;
@@ -449,6 +475,10 @@ impl Worker {
             }
             BoxResult::Bounded { bound, x, usable, reduced_costs } => (bound, x, usable, reduced_costs),
         };
+        // before reduced-cost tightening narrows the box this bound was computed over
+        if sh.settings.parent_dual_bounds {
+            out.parent_bound = ParentBound::from_node(bound, &reduced_costs, &lb, &ub).map(Arc::new);
+        }
         let prunes_already = sh.tol.prunes(out.node.bound.max(bound), sh.incumbent);
         let (bound, x, usable, tightening) = if sh.settings.reduced_cost_tightening && !prunes_already {
             match self.tighten_by_reduced_costs(sh, &mut lb, &mut ub, bound, x, usable, &reduced_costs)? {

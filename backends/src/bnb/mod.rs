@@ -115,6 +115,17 @@
 //!   same optima (BENCHMARKS.md, "Reduced-cost tightening"); where the incumbent comes late
 //!   (the tool pivot, the tool slide, the triangle, measured before root probing) it does not
 //!   fire.
+//! - **The parent's dual bound over each child's box** ([`crate::BnbSettings::parent_dual_bounds`],
+//!   on by default; `parent_bound.rs`): the weak-duality minorant `K + rᵀx` behind a node's
+//!   bound holds wherever the rows do, so over a child's box, after the child's branching change
+//!   is propagated, it bounds the child before its relaxation, and the child closes without one
+//!   when that reaches the incumbent. It catches what reduced-cost tightening at the parent
+//!   cannot see: the other columns that propagation narrows with the branched one. On the
+//!   2-finger block pivot 7 of 43 nodes close so (the siblings of the plunge through the
+//!   McCormick cells: 800 → 664 interior-point iterations, 0.31 → 0.26 s), on the other T = 5
+//!   scenes 0–1 (0–17% fewer iterations), on the T = 10 walls 15 and 6; on MIPLIB flugpl 8,
+//!   lseu 11, p0548 8, bell5 70, every optimum the known one (BENCHMARKS.md, "The parent's
+//!   dual bound").
 //! - **Root probing** ([`crate::BnbSettings::probing`], on by default): every open binary is
 //!   propagated at 0 and at 1 on its own (`probing.rs`); a failing value fixes it, both failing
 //!   prove infeasibility, otherwise each column keeps the union of the two ranges. It costs two
@@ -221,6 +232,7 @@ mod level_dive;
 mod log;
 mod mir;
 mod parallel;
+mod parent_bound;
 mod perspective;
 mod presolve;
 mod probing;
@@ -542,6 +554,8 @@ pub struct NodeResult {
 pub struct NodeRelaxation {
     p: Problem,
     worker: Worker,
+    /// The last bounded solve's multipliers, for [`NodeRelaxation::bound_over`].
+    last: Option<parent_bound::ParentBound>,
 }
 
 impl NodeRelaxation {
@@ -569,7 +583,7 @@ impl NodeRelaxation {
         }
         let template = Arc::new(Template::new(&p));
         let worker = Worker::new(&p, template, &p.lb, &p.ub, Stopper::new(None, None), tol.feasibility_tol);
-        Ok(NodeRelaxation { p, worker })
+        Ok(NodeRelaxation { p, worker, last: None })
     }
 
     /// Chooses how the solver is reused between solves.
@@ -594,6 +608,24 @@ impl NodeRelaxation {
     /// reports the bound of the iterate it stopped at, and no point.
     pub fn set_iteration_cap(&mut self, cap: Option<u32>) {
         self.worker.relax.iteration_cap = cap;
+    }
+
+    /// The last bounded [`NodeRelaxation::solve`]'s multipliers evaluated over another box `lb`
+    /// ≤ x ≤ `ub` (one bound per column of the form; not propagated): the bound the backend
+    /// gives a child before its relaxation ([`crate::BnbSettings::parent_dual_bounds`]). Valid
+    /// for any box, since the weak-duality minorant behind a node's bound holds wherever the
+    /// rows do; `None` before a bounded solve or for a box of the wrong length, `−∞` when the
+    /// box leaves a needed side infinite.
+    pub fn bound_over(&self, lb: &[f64], ub: &[f64]) -> Option<f64> {
+        let n = self.p.perspective.form_cols;
+        if lb.len() != n || ub.len() != n {
+            return None;
+        }
+        let mut l = lb.to_vec();
+        let mut u = ub.to_vec();
+        l.extend_from_slice(&self.p.lb[n..]);
+        u.extend_from_slice(&self.p.ub[n..]);
+        self.last.as_ref().map(|pb| pb.over(&l, &u))
     }
 
     /// Times the Clarabel solver was built so far.
@@ -621,6 +653,12 @@ impl NodeRelaxation {
         }
         let r = self.worker.propagate_and_solve(&self.p, &mut l, &mut u, None).map_err(solver_error)?;
         let iterations = self.worker.take_stats().iterations;
+        self.last = match &r {
+            BoxResult::Bounded { bound, reduced_costs, .. } => {
+                parent_bound::ParentBound::from_node(*bound, reduced_costs, &l, &u)
+            }
+            _ => None,
+        };
         Ok(match r {
             BoxResult::Infeasible => NodeResult { status: NodeStatus::Infeasible, x: None, iterations },
             BoxResult::Stopped => NodeResult { status: NodeStatus::Stopped, x: None, iterations },

@@ -500,7 +500,8 @@ impl<'a> Search<'a> {
                 for c in children {
                     let id = self.next_id;
                     self.next_id += 1;
-                    let child = node.child(id, c.changes, c.bound, c.branch);
+                    let mut child = node.child(id, c.changes, c.bound, c.branch);
+                    child.parent_bound = out.parent_bound.clone();
                     if child.bound == f64::INFINITY {
                         continue;
                     }
@@ -625,6 +626,12 @@ impl<'a> Search<'a> {
             "pruning: bound >= incumbent - max(abs_gap, rel_gap·|incumbent|); infeasibility: PrimalInfeasible pruned ({} not confirmed by the box check), AlmostPrimalInfeasible pruned only when confirmed ({} rejected); propagation pruned {} box(es)",
             st.unconfirmed_infeasible, st.rejected_almost, st.propagation_prunes
         ));
+        if self.opts.bnb.parent_dual_bounds {
+            self.notes.push(format!(
+                "parent dual bounds: {} node(s) closed by their parent's multipliers over their propagated box, without a relaxation",
+                st.parent_bound_closures
+            ));
+        }
         self.notes.push(format!(
             "relaxations: {} Clarabel solves ({} strong-branching, {} of them stopped at their iteration cap, {} of those with a bound not above their node's and no pseudocost recorded), {} failed; {} solver build(s) across {} worker(s); Clarabel iterative refinement {}",
             st.solves,
@@ -699,6 +706,7 @@ mod tests {
             observations: Vec::new(),
             stats: EvalStats::default(),
             excluded,
+            parent_bound: None,
         }
     }
 

@@ -14,6 +14,7 @@
 //! Ties break on depth (deeper first) and then on creation order, so selection is
 //! deterministic.
 
+use super::parent_bound::ParentBound;
 use crate::options::NodeSelection;
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
@@ -81,15 +82,19 @@ pub(crate) struct Node {
     pub branch: Option<BranchInfo>,
     /// Length of the plunge that led here (0 when taken from the heap).
     pub plunge: u32,
+    /// The parent's dual bound, to bound the node over its own box before its relaxation
+    /// ([`crate::BnbSettings::parent_dual_bounds`]; shared by the siblings).
+    pub parent_bound: Option<Arc<ParentBound>>,
 }
 
 impl Node {
     /// The root node.
     pub fn root() -> Self {
-        Node { id: 0, depth: 0, bound: f64::NEG_INFINITY, path: None, branch: None, plunge: 0 }
+        Node { id: 0, depth: 0, bound: f64::NEG_INFINITY, path: None, branch: None, plunge: 0, parent_bound: None }
     }
 
-    /// A child with `changes` on top of this node's path.
+    /// A child with `changes` on top of this node's path (and no parent bound: see
+    /// [`Node::parent_bound`]).
     pub fn child(&self, id: u64, changes: Vec<BoundChange>, bound: f64, branch: Option<BranchInfo>) -> Node {
         Node {
             id,
@@ -98,6 +103,7 @@ impl Node {
             path: Some(Arc::new(PathNode { changes, parent: self.path.clone() })),
             branch,
             plunge: 0,
+            parent_bound: None,
         }
     }
 
@@ -288,7 +294,7 @@ mod tests {
     use super::*;
 
     fn node(id: u64, bound: f64, depth: u32) -> Node {
-        Node { id, depth, bound, path: None, branch: None, plunge: 0 }
+        Node { id, depth, bound, path: None, branch: None, plunge: 0, parent_bound: None }
     }
 
     #[test]

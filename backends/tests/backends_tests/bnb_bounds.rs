@@ -7,7 +7,7 @@
 
 use crate::bnb_common::{enumerate, enumerate_box, random_instance};
 use mico_backends::bnb::{NodeRelaxation, NodeStatus};
-use mico_dsl::{lower, LowerOptions};
+use mico_dsl::{lower, LowerOptions, StandardForm};
 
 fn slack(v: f64) -> f64 {
     1e-7 * v.abs().max(1.0)
@@ -27,6 +27,32 @@ fn node_box(code: usize, ints: &[usize], lb0: &[f64], ub0: &[f64]) -> (Vec<f64>,
         c /= 3;
     }
     (lb, ub)
+}
+
+/// Calls `visit(seed, code, form, relax, lb, ub, ints)` at every node box (crossing boxes left
+/// out) of the random instances `base + seed` for `seed` in `seeds`, with `2 + seed % spread`
+/// binaries and 2 continuous columns, one relaxation per instance.
+#[allow(clippy::type_complexity)]
+fn for_each_node(
+    seeds: std::ops::Range<u64>,
+    base: u64,
+    spread: usize,
+    mut visit: impl FnMut(u64, usize, &StandardForm, &mut NodeRelaxation, &[f64], &[f64], &[usize]),
+) {
+    for seed in seeds {
+        let inst = random_instance(base + seed, 2 + (seed as usize % spread), 2, 0.1);
+        let Ok(lowered) = lower(&inst.model, &LowerOptions::default()) else { continue };
+        let form = lowered.form;
+        let mut relax = NodeRelaxation::new(&form).unwrap();
+        let (lb0, ub0) = relax.root_box();
+        let ints: Vec<usize> = (0..form.num_cols()).filter(|&j| form.columns[j].integer).collect();
+        for code in 0..3usize.pow(ints.len() as u32) {
+            let (lb, ub) = node_box(code, &ints, &lb0, &ub0);
+            if lb.iter().zip(&ub).all(|(l, u)| l <= u) {
+                visit(seed, code, &form, &mut relax, &lb, &ub, &ints);
+            }
+        }
+    }
 }
 
 #[test]
@@ -61,6 +87,46 @@ fn every_node_bound_is_below_the_subtree_optimum() {
         assert_eq!(relax.builds(), 1, "seed {seed}");
     }
     assert!(nodes > 2000 && infeasible_nodes > 100, "{nodes} nodes, {infeasible_nodes} infeasible");
+}
+
+#[test]
+fn a_parent_s_bound_over_each_child_box_is_below_the_child_s_optimum() {
+    // every node of the small trees above, then each of its children (one open binary fixed,
+    // the continuous columns' boxes halved towards a random side): the parent's multipliers
+    // over the child's box must stay below the child's true optimum; and they must bound more
+    // than the parent's own bound on some children, or the check would test nothing
+    let mut rng = crate::bnb_common::Rng::new(77);
+    let (mut children, mut raised) = (0usize, 0usize);
+    for_each_node(0..30, 3000, 4, |seed, code, form, relax, lb, ub, ints| {
+        let NodeStatus::Bounded { bound, .. } = relax.solve(lb, ub).unwrap().status else { return };
+        for &j in ints.iter().filter(|&&j| lb[j] < ub[j]) {
+            for v in [0.0, 1.0] {
+                let (mut clb, mut cub) = (lb.to_vec(), ub.to_vec());
+                clb[j] = v;
+                cub[j] = v;
+                for k in (0..form.num_cols()).filter(|&k| !form.columns[k].integer) {
+                    if clb[k].is_finite() && cub[k].is_finite() && rng.chance(0.5) {
+                        let mid = 0.5 * (clb[k] + cub[k]);
+                        if rng.chance(0.5) {
+                            clb[k] = mid;
+                        } else {
+                            cub[k] = mid;
+                        }
+                    }
+                }
+                let from_parent = relax.bound_over(&clb, &cub).expect("a bounded solve came first");
+                children += 1;
+                if let Some(opt) = enumerate_box(form, &clb, &cub) {
+                    assert!(
+                        from_parent <= opt + slack(opt),
+                        "seed {seed} node {code}, column {j} at {v}: {from_parent} above the child's optimum {opt}"
+                    );
+                }
+                raised += usize::from(from_parent > bound + slack(bound));
+            }
+        }
+    });
+    assert!(children > 1000 && raised > 100, "{children} children, {raised} bounded above their parent");
 }
 
 #[test]
@@ -125,36 +191,23 @@ fn solves_stopped_at_an_iteration_cap_still_give_valid_bounds() {
     // strong branching ranks candidates by capped solves: their bounds must stay below the
     // node's true optimum, only weaker
     let (mut capped, mut finite) = (0usize, 0usize);
-    for seed in 0..15u64 {
-        let nb = 2 + (seed as usize % 3);
-        let inst = random_instance(2000 + seed, nb, 2, 0.1);
-        let Ok(lowered) = lower(&inst.model, &LowerOptions::default()) else { continue };
-        let form = lowered.form;
-        let mut relax = NodeRelaxation::new(&form).unwrap();
-        let (lb0, ub0) = relax.root_box();
-        let ints: Vec<usize> = (0..form.num_cols()).filter(|&j| form.columns[j].integer).collect();
-        for code in 0..3usize.pow(ints.len() as u32) {
-            let (lb, ub) = node_box(code, &ints, &lb0, &ub0);
-            if lb.iter().zip(&ub).any(|(l, u)| l > u) {
-                continue;
-            }
-            let Some(truth) = enumerate_box(&form, &lb, &ub) else { continue };
-            for cap in [1u32, 3, 6] {
-                relax.set_iteration_cap(Some(cap));
-                let r = relax.solve(&lb, &ub).unwrap();
-                assert!(r.iterations <= u64::from(cap) + 1, "seed {seed} node {code}: {} iterations", r.iterations);
-                match r.status {
-                    NodeStatus::Bounded { bound, .. } => {
-                        assert!(bound <= truth + slack(truth), "seed {seed} node {code} cap {cap}: {bound} > {truth}");
-                        finite += usize::from(bound.is_finite());
-                    }
-                    NodeStatus::Infeasible => panic!("seed {seed} node {code} cap {cap}: infeasible, optimum {truth}"),
-                    s => panic!("seed {seed} node {code} cap {cap}: {s:?}"),
+    for_each_node(0..15, 2000, 3, |seed, code, form, relax, lb, ub, _| {
+        let Some(truth) = enumerate_box(form, lb, ub) else { return };
+        for cap in [1u32, 3, 6] {
+            relax.set_iteration_cap(Some(cap));
+            let r = relax.solve(lb, ub).unwrap();
+            assert!(r.iterations <= u64::from(cap) + 1, "seed {seed} node {code}: {} iterations", r.iterations);
+            match r.status {
+                NodeStatus::Bounded { bound, .. } => {
+                    assert!(bound <= truth + slack(truth), "seed {seed} node {code} cap {cap}: {bound} > {truth}");
+                    finite += usize::from(bound.is_finite());
                 }
-                capped += 1;
+                NodeStatus::Infeasible => panic!("seed {seed} node {code} cap {cap}: infeasible, optimum {truth}"),
+                s => panic!("seed {seed} node {code} cap {cap}: {s:?}"),
             }
-            relax.set_iteration_cap(None);
+            capped += 1;
         }
-    }
+        relax.set_iteration_cap(None);
+    });
     assert!(capped > 300 && finite > 100, "{capped} capped solves, {finite} finite bounds");
 }

@@ -272,6 +272,18 @@ fn iterative_refinement_keeps_every_optimum() {
 }
 
 #[test]
+fn parent_dual_bounds_keep_every_optimum() {
+    // on these small instances no child is closed by its parent's bound (the reduced-cost
+    // tightening at the parent already settles what it would); the bound's validity is tested
+    // child by child in bnb_bounds.rs and on MIPLIB instances where it fires in bnb_instances.rs
+    let on = SolveOptions::default();
+    assert!(on.bnb.parent_dual_bounds, "on by default");
+    let mut off = SolveOptions::default();
+    off.bnb.parent_dual_bounds = false;
+    setting_keeps_every_optimum(1100..1160, &on, &off, "parent dual bounds", |_, _| {});
+}
+
+#[test]
 fn dropping_redundant_rows_keeps_every_optimum_and_fires() {
     // the sides must be left out on some instances, or this test would not exercise it
     let off = SolveOptions::default();

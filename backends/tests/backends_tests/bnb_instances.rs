@@ -83,6 +83,34 @@ fn mir_cuts_lift_the_root_and_keep_the_known_optima() {
     }
 }
 
+#[test]
+fn parent_dual_bounds_close_nodes_and_keep_the_known_optima() {
+    // flugpl and lseu: children closed by their parent's multipliers over their propagated box
+    // (8 and 11 in a release build), with the known optima either way
+    let optima = optima();
+    let on = SolveOptions::default();
+    assert!(on.bnb.parent_dual_bounds, "on by default");
+    let mut off = SolveOptions::default();
+    off.bnb.parent_dual_bounds = false;
+    for name in ["flugpl", "lseu"] {
+        let v = optima[name].expect("feasible instance");
+        for (opts, setting) in [(&on, "on"), (&off, "off")] {
+            let r = solve_with(name, 30.0, opts.clone());
+            assert_eq!(r.status, Status::Optimal, "{name} {setting}: {:?}", r.notes);
+            let got = r.objective.unwrap();
+            assert!(rel(got, v) <= 1e-6, "{name} {setting}: optimal {got} vs known {v}");
+            let note = r.notes.iter().find_map(|n| n.strip_prefix("parent dual bounds: "));
+            match setting {
+                "on" => {
+                    let closed: u64 = note.and_then(|n| n.split(' ').next()?.parse().ok()).expect("the note's count");
+                    assert!(closed > 0, "{name}: no node closed by its parent's bound");
+                }
+                _ => assert!(note.is_none(), "{name}: the note without the setting"),
+            }
+        }
+    }
+}
+
 fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs().max(1.0)
 }
