@@ -682,18 +682,38 @@ fn coefficient_tightening_is_on_by_default_and_keeps_the_optimum() {
 /// other than `on`/`off` is an error naming the flag. Returns `on`'s note (after `note`) and the
 /// nodes without and with the flag.
 fn check_bnb_off_by_default_flag(scene: &str, flag: &str, note: &str) -> (String, u64, u64) {
-    let scene = root().join(format!("contact/scenes/{scene}.toml")).display().to_string();
-    let option = format!("--{flag}");
-    let (default, objective, nodes) = solve_bnb_verbose(&scene, &[]);
-    let (on, on_objective, on_nodes) = solve_bnb_verbose(&scene, &[&option, "on"]);
+    let ((default, nodes), (on, on_nodes)) = solve_with_and_without_flag(scene, flag, "on");
     let prefix = format!("note       {note}");
     assert!(!default.contains(&prefix), "{default}");
     let text = on.lines().find_map(|l| l.strip_prefix(prefix.as_str())).unwrap_or_else(|| panic!("{on}"));
+    (text.to_string(), nodes, on_nodes)
+}
+
+/// Solves `scene` with `bnb`'s defaults and with `--{flag} {value}` (verbose), checks that both
+/// reach the same optimum and that the flag refuses a value other than `on` or `off`; returns
+/// each run's output and nodes (the defaults' first).
+fn solve_with_and_without_flag(scene: &str, flag: &str, value: &str) -> ((String, u64), (String, u64)) {
+    let scene = root().join(format!("contact/scenes/{scene}.toml")).display().to_string();
+    let option = format!("--{flag}");
+    let (default, objective, nodes) = solve_bnb_verbose(&scene, &[]);
+    let (flagged, flagged_objective, flagged_nodes) = solve_bnb_verbose(&scene, &[&option, value]);
     let tol = 1e-6 * objective.abs().max(1.0);
-    assert!((objective - on_objective).abs() <= tol, "the same optimum: {objective} against {on_objective}");
+    assert!(
+        (objective - flagged_objective).abs() <= tol,
+        "the same optimum: {objective} against {flagged_objective} with {option} {value}"
+    );
     let err = fails(&["solve", &scene, &option, "sometimes"]);
     assert!(err.contains(&option) && err.contains("expected `on` or `off`"), "{err}");
-    (text.to_string(), nodes, on_nodes)
+    ((default, nodes), (flagged, flagged_nodes))
+}
+
+/// `mico bench` takes `--{flag} {value}` and its header says `{header} {value},`.
+fn check_bench_flag(flag: &str, value: &str, header: &str) {
+    let option = format!("--{flag}");
+    let args = ["bench", "--only", "block_lift_1f", "--repeat", "1", "--backends", "bnb", &option, value];
+    let o = mico(&args);
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success() && table.contains(&format!("{header} {value},")), "{table}");
 }
 
 /// The number at word `i` of a note.
@@ -735,11 +755,7 @@ fn dropping_redundant_rows_is_off_by_default_and_keeps_the_optimum() {
     let (note, _, _) = check_bnb_off_by_default_flag("tool_pivot_1f", "drop-redundant-rows", "redundant row sides: ");
     assert!(note_word(&note, 0) > 0 && note_word(&note, 0) < note_word(&note, 2), "{note}");
     // the bench takes the flag too and says so in its header
-    let args =
-        ["bench", "--only", "block_lift_1f", "--repeat", "1", "--backends", "bnb", "--drop-redundant-rows", "on"];
-    let o = mico(&args);
-    let table = String::from_utf8_lossy(&o.stdout);
-    assert!(o.status.success() && table.contains("redundant rows dropped on,"), "{table}");
+    check_bench_flag("drop-redundant-rows", "on", "redundant rows dropped");
 }
 
 #[test]
@@ -747,24 +763,14 @@ fn iterative_refinement_is_off_by_default_and_keeps_the_optimum() {
     if !mico::backends::BackendKind::Bnb.is_compiled() {
         return;
     }
-    let scene = root().join("contact/scenes/tool_pivot_1f.toml").display().to_string();
-    let (default, objective, _) = solve_bnb_verbose(&scene, &[]);
-    let (on, on_objective, _) = solve_bnb_verbose(&scene, &["--iterative-refinement", "on"]);
+    let ((default, _), (on, _)) = solve_with_and_without_flag("tool_pivot_1f", "iterative-refinement", "on");
     // the relaxations' note reads the setting back from the solvers that ran
     let relaxations = |out: &str| {
         out.lines().find(|l| l.starts_with("note       relaxations: ")).unwrap_or_else(|| panic!("{out}")).to_string()
     };
     assert!(relaxations(&default).ends_with("Clarabel iterative refinement off"), "{default}");
     assert!(relaxations(&on).ends_with("Clarabel iterative refinement on"), "{on}");
-    let tol = 1e-6 * objective.abs().max(1.0);
-    assert!((objective - on_objective).abs() <= tol, "the same optimum: {objective} against {on_objective}");
-    let err = fails(&["solve", &scene, "--iterative-refinement", "always"]);
-    assert!(err.contains("--iterative-refinement") && err.contains("expected `on` or `off`"), "{err}");
-    let args =
-        ["bench", "--only", "block_lift_1f", "--repeat", "1", "--backends", "bnb", "--iterative-refinement", "on"];
-    let o = mico(&args);
-    let table = String::from_utf8_lossy(&o.stdout);
-    assert!(o.status.success() && table.contains("Clarabel iterative refinement on,"), "{table}");
+    check_bench_flag("iterative-refinement", "on", "Clarabel iterative refinement");
 }
 
 #[test]
@@ -795,20 +801,10 @@ fn parent_dual_bounds_are_on_by_default_and_keep_the_optimum() {
     }
     // the 2-finger block pivot: 7 of its 43 nodes close by their parent's bound in a release
     // build (BENCHMARKS.md, "The parent's dual bound")
-    let scene = root().join("contact/scenes/block_pivot_2f.toml").display().to_string();
-    let (default, objective, _) = solve_bnb_verbose(&scene, &[]);
-    let (off, off_objective, _) = solve_bnb_verbose(&scene, &["--parent-dual-bounds", "off"]);
+    let ((default, _), (off, _)) = solve_with_and_without_flag("block_pivot_2f", "parent-dual-bounds", "off");
     let prefix = "note       parent dual bounds: ";
     let note = default.lines().find_map(|l| l.strip_prefix(prefix)).unwrap_or_else(|| panic!("{default}"));
     assert!(note_word(note, 0) > 0, "{note}");
     assert!(!off.contains(prefix), "{off}");
-    let tol = 1e-6 * objective.abs().max(1.0);
-    assert!((objective - off_objective).abs() <= tol, "the same optimum: {objective} against {off_objective}");
-    let err = fails(&["solve", &scene, "--parent-dual-bounds", "maybe"]);
-    assert!(err.contains("--parent-dual-bounds") && err.contains("expected `on` or `off`"), "{err}");
-    let args =
-        ["bench", "--only", "block_lift_1f", "--repeat", "1", "--backends", "bnb", "--parent-dual-bounds", "off"];
-    let o = mico(&args);
-    let table = String::from_utf8_lossy(&o.stdout);
-    assert!(o.status.success() && table.contains("parent dual bounds off,"), "{table}");
+    check_bench_flag("parent-dual-bounds", "off", "parent dual bounds");
 }

@@ -349,11 +349,20 @@ impl Worker {
         ub: &mut [f64],
         seeds: Option<&[usize]>,
     ) -> Result<BoxResult, String> {
-        if self.prop.run(p, lb, ub, seeds).is_err() {
-            self.stats.propagation_prunes += 1;
+        if !self.propagate(p, lb, ub, seeds) {
             return Ok(BoxResult::Infeasible);
         }
         self.solve_box(p, lb, ub)
+    }
+
+    /// Propagates the box `lb`/`ub` from `seeds` (every row when `None`); false, counted as a
+    /// propagation prune, when it proves the box infeasible.
+    fn propagate(&mut self, p: &Problem, lb: &mut [f64], ub: &mut [f64], seeds: Option<&[usize]>) -> bool {
+        let ok = self.prop.run(p, lb, ub, seeds).is_ok();
+        if !ok {
+            self.stats.propagation_prunes += 1;
+        }
+        ok
     }
 
     /// Narrows the open integer columns of the node's box by its reduced costs against the
@@ -378,9 +387,8 @@ impl Worker {
             return Ok(Tightened::Kept { bound, x, usable, tightening });
         }
         let seeds: Vec<usize> = tightening.changes.iter().map(|c| c.col).collect();
-        if self.prop.run(p, lb, ub, Some(&seeds)).is_err() {
+        if !self.propagate(p, lb, ub, Some(&seeds)) {
             self.stats.reduced_cost_fixings += tightening.changes.len() as u64;
-            self.stats.propagation_prunes += 1;
             return Ok(Tightened::NotImproving { excluded: tightening.excluded });
         }
         let feas = sh.tol.feas;
@@ -433,8 +441,7 @@ impl Worker {
         }
         let is_root = out.node.path.is_none();
         let seeds_opt = if is_root { None } else { Some(&seeds[..]) };
-        if self.prop.run(p, &mut lb, &mut ub, seeds_opt).is_err() {
-            self.stats.propagation_prunes += 1;
+        if !self.propagate(p, &mut lb, &mut ub, seeds_opt) {
             out.verdict = Verdict::Infeasible;
             out.stats = self.take_stats();
             return Ok(out);

@@ -597,12 +597,6 @@ impl NodeRelaxation {
         (self.p.lb[..n].to_vec(), self.p.ub[..n].to_vec())
     }
 
-    /// Turns Clarabel's iterative refinement of the KKT solves on or off for the following
-    /// solves (off by default, as in the backend: [`crate::BnbSettings::iterative_refinement`]).
-    pub fn set_iterative_refinement(&mut self, on: bool) {
-        self.worker.relax.set_iterative_refinement(on);
-    }
-
     /// Caps the interior-point iterations of the following solves (`None`: no cap), as strong
     /// branching does ([`crate::BnbSettings::strong_branching_iterations`]). A capped solve
     /// reports the bound of the iterate it stopped at, and no point.
@@ -617,6 +611,13 @@ impl NodeRelaxation {
     /// rows do; `None` before a bounded solve or for a box of the wrong length, `−∞` when the
     /// box leaves a needed side infinite.
     pub fn bound_over(&self, lb: &[f64], ub: &[f64]) -> Option<f64> {
+        let (l, u) = self.full_box(lb, ub)?;
+        self.last.as_ref().map(|pb| pb.over(&l, &u))
+    }
+
+    /// A box over the form's columns extended by the internal columns' own bounds (the cones'
+    /// epigraph columns); `None` when it does not have one bound per form column.
+    fn full_box(&self, lb: &[f64], ub: &[f64]) -> Option<(Vec<f64>, Vec<f64>)> {
         let n = self.p.perspective.form_cols;
         if lb.len() != n || ub.len() != n {
             return None;
@@ -625,7 +626,7 @@ impl NodeRelaxation {
         let mut u = ub.to_vec();
         l.extend_from_slice(&self.p.lb[n..]);
         u.extend_from_slice(&self.p.ub[n..]);
-        self.last.as_ref().map(|pb| pb.over(&l, &u))
+        Some((l, u))
     }
 
     /// Times the Clarabel solver was built so far.
@@ -637,17 +638,13 @@ impl NodeRelaxation {
     /// relaxation over it.
     pub fn solve(&mut self, lb: &[f64], ub: &[f64]) -> Result<NodeResult, BackendError> {
         let n = self.p.perspective.form_cols;
-        if lb.len() != n || ub.len() != n {
+        let Some((mut l, mut u)) = self.full_box(lb, ub) else {
             return Err(BackendError::InvalidOption {
                 option: "box",
                 value: format!("{} / {} values", lb.len(), ub.len()),
                 expected: "one lower and one upper bound per column",
             });
-        }
-        let mut l = lb.to_vec();
-        let mut u = ub.to_vec();
-        l.extend_from_slice(&self.p.lb[n..]);
-        u.extend_from_slice(&self.p.ub[n..]);
+        };
         if l.iter().zip(&u).any(|(a, b)| a > b) {
             return Ok(NodeResult { status: NodeStatus::Infeasible, x: None, iterations: 0 });
         }
