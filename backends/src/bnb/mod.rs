@@ -16,6 +16,8 @@
 //!                      → heuristics → branching                        heuristics.rs, branching.rs
 //!                        (the root also runs the level dive)           level_dive.rs
 //!                 (rayon over workers when threads > 1)                parallel.rs
+//!              ─► final polish, after root cuts: the incumbent's       polish.rs
+//!                  assignment solved over the model's rows alone
 //!              ─► SolveReport (incumbent, bound, nodes, notes)         this file, log.rs
 //! ```
 //!
@@ -174,6 +176,16 @@
 //!   they save (the tool pivot 0.14–0.16 → 0.41 s, the tool slide 0.06–0.08 → 0.19 s, medians of
 //!   3), so the planner turns them off (`mico_contact::planner::planner_bnb_settings`;
 //!   BENCHMARKS.md, "c-MIR cuts in `bnb`").
+//! - **The final polish after root cuts** (`polish.rs`): cut rows cost the interior-point
+//!   solves accuracy. On the 2-finger triangle with the force and acceleration terms alone the
+//!   search's fixed-integer QP with 30 c-MIR rows returned a point 1.4e-6 (relative) below the
+//!   optimum of its own integer assignment and below HiGHS's proven bound, its rows held to
+//!   1.1e-9. So when the root added cuts, the incumbent's assignment is solved once more over
+//!   the model's rows alone (Clarabel's iterative refinement on), and that point is reported when
+//!   it passes the model's check: there 0.0553807356 → 0.0553808131, above HiGHS's bound
+//!   0.0553807997. It is one QP per solve, none without cuts (the planner's default), and it
+//!   does not run after the time limit. The bound is the search's: the gap may widen by the
+//!   polish, never hide.
 //! - **Redundant row sides dropped from the node QPs** ([`crate::BnbSettings::drop_redundant_rows`],
 //!   off by default): an inequality side that holds over the root's QP box holds over every
 //!   node's (`redundant_rows.rs`), so the node QPs can leave it out and keep their optima; the
@@ -234,6 +246,7 @@ mod mir;
 mod parallel;
 mod parent_bound;
 mod perspective;
+mod polish;
 mod presolve;
 mod probing;
 mod problem;
@@ -355,7 +368,10 @@ pub fn solve_with_mode(
     }
     // (without integer columns there is nothing to round: no root relaxation is spent on it)
     let with_mir = opts.bnb.mir_cuts && !p.int_cols.is_empty();
+    // the problem before the root's cuts, for the final polish (polish.rs)
+    let mut before_cuts: Option<Problem> = None;
     let separation = if (opts.bnb.implied_bound_cuts && implied.is_some()) || with_mir {
+        before_cuts = Some(p.clone());
         let sep_start = Instant::now();
         let separators = root_cuts::Separators {
             implied_bound_cuts: opts.bnb.implied_bound_cuts,
@@ -363,7 +379,7 @@ pub fn solve_with_mode(
             candidates: implied,
             iterative_refinement: opts.bnb.iterative_refinement,
         };
-        let st = root_cuts::separate(&mut p, separators, &lb, &ub, stopper).map_err(solver_error)?;
+        let st = root_cuts::separate(&mut p, separators, &lb, &ub, stopper.clone()).map_err(solver_error)?;
         Some((st, sep_start.elapsed().as_secs_f64()))
     } else {
         None
@@ -387,7 +403,33 @@ pub fn solve_with_mode(
     let mut search = Search::new(&p, opts, lb.clone(), ub.clone(), start, sign, mode).map_err(solver_error)?;
     search.share_with(opts.exchange_for(form));
     search.try_start(form.model_columns).map_err(solver_error)?;
-    let res = search.run().map_err(solver_error)?;
+    let mut res = search.run().map_err(solver_error)?;
+    let mut polish_iterations = 0;
+    let cut_rows = before_cuts.as_ref().map_or(0, |m| p.rows.len() - m.rows.len());
+    if let (Some(_), Some(_), true, true) = (&before_cuts, &res.incumbent, cut_rows > 0, stopper.is_stopped()) {
+        res.notes.push(
+            "final polish: not run, the time limit or an interrupt having stopped the solve first; the search's point is kept"
+                .into(),
+        );
+    } else if let (Some(model), Some(inc), true) = (&before_cuts, &res.incumbent, cut_rows > 0) {
+        let polished =
+            polish::polish(model, inc, &lb, &ub, stopper, opts.feasibility_tol, int_tol).map_err(solver_error)?;
+        polish_iterations = polished.iterations;
+        res.notes.push(match polished.candidate {
+            Some(c) => {
+                let note = format!(
+                    "final polish: the incumbent's integer assignment solved again over the model's rows without the {cut_rows} cut row(s): objective {:.10e} -> {:.10e}",
+                    form.user_objective(inc.value),
+                    form.user_objective(c.value)
+                );
+                res.incumbent = Some(c);
+                note
+            }
+            None => format!(
+                "final polish: the incumbent's integer assignment solved again over the model's rows without the {cut_rows} cut row(s) gave no point that passes the model's check; the search's point is kept"
+            ),
+        });
+    }
 
     let mut report = SolveReport::empty("bnb", res.status);
     let mut notes = res.notes;
@@ -433,7 +475,7 @@ pub fn solve_with_mode(
         ));
     }
     let mut nodes = res.nodes;
-    let mut iterations = res.stats.iterations;
+    let mut iterations = res.stats.iterations + polish_iterations;
     match res.end {
         End::Unbounded(false) => {
             report.status = Status::NumericalError;

@@ -75,12 +75,38 @@ fn mir_cuts_lift_the_root_and_keep_the_known_optima() {
             }
             s => panic!("{name}: {s} {:?}", r.notes),
         }
+        // with cut rows in the search, its incumbent is solved again over the model's rows
+        let polish = r.notes.iter().find(|n| n.starts_with("final polish: "));
+        let added: usize = r
+            .notes
+            .iter()
+            .find_map(|n| n.strip_prefix("c-MIR cuts: ")?.split(' ').next()?.parse().ok())
+            .unwrap_or_else(|| panic!("{name}: the c-MIR note's count {:?}", r.notes));
+        match (added, r.objective) {
+            (0, _) | (_, None) => assert!(polish.is_none(), "{name}: {polish:?}"),
+            _ => {
+                let note = polish.unwrap_or_else(|| panic!("{name}: no final polish {:?}", r.notes));
+                // (a solve stopped by its time limit keeps the limit: no polish after it)
+                let expected = if r.status == Status::TimeLimit { "not run" } else { "objective" };
+                assert!(note.contains(expected), "{name} ({}): {note}", r.status);
+            }
+        }
         if name == "egout" {
             // 511.6 -> 545.1 in a release build, 59% of the gap to the optimum 568.1: at least a
             // quarter of it must close
             assert!(after - before >= 0.25 * (v - before), "egout: root {before} -> {after}, optimum {v}");
         }
     }
+}
+
+#[test]
+fn without_cut_rows_there_is_no_final_polish() {
+    // the polish exists for the cut rows' sake: without them the search's QP is the model's
+    let mut off = SolveOptions::default();
+    off.bnb.mir_cuts = false;
+    let r = solve_with("flugpl", 30.0, off);
+    assert_eq!(r.status, Status::Optimal, "{:?}", r.notes);
+    assert!(!r.notes.iter().any(|n| n.starts_with("final polish: ")), "{:?}", r.notes);
 }
 
 #[test]

@@ -20,12 +20,11 @@ fn solve(backend: BackendKind, cost: CostTerms) -> (Status, Option<f64>) {
     let scene = load("triangle_pivot_2f");
     let opts = PlanOptions {
         backend,
-        // the planner's own solver settings (c-MIR cuts off on `bnb`), as `mico solve` has them.
-        // With the library's (cuts on) `bnb` ends at 0.0553807356, 1.2e-6 below HiGHS's bound
-        // 0.0553807997 and 1.4e-6 below HiGHS's optimum, at a point whose rows hold to 1.1e-9:
-        // on an objective this small next to its terms, such violations are worth about 1e-6 of
-        // it, the size of the comparison below (the session note of 2026-12-24, fourth session)
-        solve: SolveOptions { time_limit: Some(TIME_LIMIT), ..PlanOptions::default().solve },
+        // the library's solver settings (c-MIR cuts on in `bnb`): before the final polish
+        // (`backends/src/bnb/polish.rs`) `bnb` ended at 0.0553807356 here, 1.4e-6 below the
+        // optimum of its own integer assignment, at a point whose rows held to 1.1e-9 in the
+        // search's QP with the cut rows (the session notes of 2026-12-24)
+        solve: SolveOptions { time_limit: Some(TIME_LIMIT), ..SolveOptions::default() },
         formulation: FormulationOptions { cost, ..FormulationOptions::default() },
         ..PlanOptions::default()
     };
