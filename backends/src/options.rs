@@ -184,6 +184,14 @@ pub struct BnbSettings {
     /// interior-point iterations (the 2-finger block pivot 800 → 664, 7 of its 43 nodes closed
     /// so), at T = 10 2–7% (BENCHMARKS.md, "The parent's dual bound").
     pub parent_dual_bounds: bool,
+    /// In a fractional dive, after a step that left the bound flat (risen by at most 1e-6 of
+    /// it), fix twice as many columns at the next step (the pick and the next least fractional
+    /// ones of its priority level), kept only when the bound stays flat, else back to the
+    /// single pick (see the backend's documentation). On the planner's 2-finger rotation the
+    /// last-level dive takes 9 relaxations instead of 20 and finds the same point (533 → 386
+    /// interior-point iterations, the same 15-node tree); the other T = 5 scenes and MIPLIB's
+    /// trees are unchanged (BENCHMARKS.md, "Flat-bound batches in the dive").
+    pub flat_dive_batches: bool,
 }
 
 impl Default for BnbSettings {
@@ -202,6 +210,7 @@ impl Default for BnbSettings {
             level_dive: true,
             dive_after_level_dive: false,
             last_level_dive: true,
+            flat_dive_batches: true,
             reduced_cost_tightening: true,
             probing: true,
             coefficient_tightening: true,

@@ -32,7 +32,7 @@ pub struct SolverArgs {
 /// `--reduced-costs`, `--strong-branching-candidates`, `--strong-branching-iterations`,
 /// `--adaptive-strong-branching`, `--dive-after-level-dive`, `--last-level-dive`, `--probing`,
 /// `--coefficient-tightening`, `--implied-bound-cuts`, `--mir-cuts`, `--drop-redundant-rows`,
-/// `--iterative-refinement`, `--parent-dual-bounds`: the `bnb` settings a user can
+/// `--iterative-refinement`, `--parent-dual-bounds`, `--flat-dive-batches`: the `bnb` settings a user can
 /// change from the command line (shared by `solve`, `mps` and `bench`). A flag left out keeps the default of the context:
 /// the planner's (`PlanOptions::default().solve.bnb`, i.e.
 /// [`mico::contact::planner::planner_bnb_settings`]) for a scene, the library's for an MPS file.
@@ -63,6 +63,11 @@ pub struct BnbArgs {
     /// the fractional dive over that level again (`on` or `off`) [default: on]
     #[arg(long, value_parser = super::solve::parse_on_off, action = clap::ArgAction::Set)]
     pub last_level_dive: Option<bool>,
+    /// `bnb`: in a fractional dive, after a step that left the bound flat, fix twice as many
+    /// columns at the next step, kept only while the bound stays flat (`on` or `off`)
+    /// [default: on]
+    #[arg(long, value_parser = super::solve::parse_on_off, action = clap::ArgAction::Set)]
+    pub flat_dive_batches: Option<bool>,
     /// `bnb`: probe every open binary at the root, each value bound-propagated on its own (`on`
     /// or `off`; the same optimum either way) [default: on]
     #[arg(long, value_parser = super::solve::parse_on_off, action = clap::ArgAction::Set)]
@@ -112,6 +117,7 @@ impl BnbArgs {
             adaptive_strong_branching: self.adaptive_strong_branching.unwrap_or(defaults.adaptive_strong_branching),
             dive_after_level_dive: self.dive_after_level_dive.unwrap_or(defaults.dive_after_level_dive),
             last_level_dive: self.last_level_dive.unwrap_or(defaults.last_level_dive),
+            flat_dive_batches: self.flat_dive_batches.unwrap_or(defaults.flat_dive_batches),
             probing: self.probing.unwrap_or(defaults.probing),
             coefficient_tightening: self.coefficient_tightening.unwrap_or(defaults.coefficient_tightening),
             implied_bound_cuts: self.implied_bound_cuts.unwrap_or(defaults.implied_bound_cuts),
@@ -141,7 +147,7 @@ impl BnbArgs {
             )
         };
         format!(
-            "bnb: root probing {}, coefficient tightening {}, implied-bound cuts {}, c-MIR cuts {}, redundant rows dropped {}, Clarabel iterative refinement {}, parent dual bounds {}, reduced-cost tightening {}, {strong}, root dive after a level dive's point {}, last-level dive {}",
+            "bnb: root probing {}, coefficient tightening {}, implied-bound cuts {}, c-MIR cuts {}, redundant rows dropped {}, Clarabel iterative refinement {}, parent dual bounds {}, reduced-cost tightening {}, {strong}, root dive after a level dive's point {}, last-level dive {}, flat-bound dive batches {}",
             on_off(s.probing),
             on_off(s.coefficient_tightening),
             on_off(s.implied_bound_cuts),
@@ -151,7 +157,8 @@ impl BnbArgs {
             on_off(s.parent_dual_bounds),
             on_off(s.reduced_cost_tightening),
             on_off(s.dive_after_level_dive),
-            on_off(s.last_level_dive)
+            on_off(s.last_level_dive),
+            on_off(s.flat_dive_batches)
         )
     }
 }

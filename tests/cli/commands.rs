@@ -406,7 +406,7 @@ fn reduced_costs_flag_reaches_bnb_and_verbose_prints_its_note() {
     assert!(
         o.status.success()
             && table.contains(
-                "bnb: root probing on, coefficient tightening on, implied-bound cuts off, c-MIR cuts off, redundant rows dropped off, Clarabel iterative refinement off, parent dual bounds on, reduced-cost tightening off, no strong branching, root dive after a level dive's point off, last-level dive on"
+                "bnb: root probing on, coefficient tightening on, implied-bound cuts off, c-MIR cuts off, redundant rows dropped off, Clarabel iterative refinement off, parent dual bounds on, reduced-cost tightening off, no strong branching, root dive after a level dive's point off, last-level dive on, flat-bound dive batches on"
             ),
         "{table}"
     );
@@ -807,4 +807,23 @@ fn parent_dual_bounds_are_on_by_default_and_keep_the_optimum() {
     assert!(note_word(note, 0) > 0, "{note}");
     assert!(!off.contains(prefix), "{off}");
     check_bench_flag("parent-dual-bounds", "off", "parent dual bounds");
+}
+
+#[test]
+fn flat_dive_batches_are_on_by_default_and_keep_the_optimum() {
+    if !mico::backends::BackendKind::Bnb.is_compiled() {
+        return;
+    }
+    // the 2-finger rotation: the last-level dive fixes McCormick cells that leave the bound flat,
+    // 9 relaxations instead of 20 in a release build (BENCHMARKS.md, "Flat-bound batches in the
+    // dive")
+    let ((default, _), (off, _)) = solve_with_and_without_flag("transverse_rotate_2f", "flat-dive-batches", "off");
+    let prefix = "note       flat-bound dive batches: ";
+    let note = default.lines().find_map(|l| l.strip_prefix(prefix)).unwrap_or_else(|| panic!("{default}"));
+    assert!(note_word(note, 0) > 0, "{note}");
+    assert!(!off.contains(prefix), "{off}");
+    let args = ["bench", "--only", "block_lift_1f", "--repeat", "1", "--backends", "bnb", "--flat-dive-batches", "off"];
+    let o = mico(&args);
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success() && table.contains("last-level dive on, flat-bound dive batches off\n"), "{table}");
 }

@@ -164,6 +164,12 @@ pub(crate) struct EvalStats {
     pub last_level_dives: u64,
     /// Of those, the dives that improved the level dive's point.
     pub last_level_dive_points: u64,
+    /// Flat-bound batches a fractional dive kept ([`crate::BnbSettings::flat_dive_batches`]).
+    pub flat_batches: u64,
+    /// Integer columns those batches fixed.
+    pub flat_batch_columns: u64,
+    /// Flat-bound batches tried and not kept (the bound moved, or the batch failed).
+    pub flat_batches_refused: u64,
 }
 
 impl EvalStats {
@@ -186,6 +192,9 @@ impl EvalStats {
         self.dives_skipped += o.dives_skipped;
         self.last_level_dives += o.last_level_dives;
         self.last_level_dive_points += o.last_level_dive_points;
+        self.flat_batches += o.flat_batches;
+        self.flat_batch_columns += o.flat_batch_columns;
+        self.flat_batches_refused += o.flat_batches_refused;
     }
 }
 

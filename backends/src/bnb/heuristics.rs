@@ -15,6 +15,14 @@
 //!   integral (then complete it), infeasible, no better than the incumbent, or
 //!   [`MAX_DIVE_SOLVES`] steps have been taken. When the batch is infeasible the least fractional
 //!   column alone is tried, in its rounding direction and then in the other.
+//!   **Flat-bound batches** ([`crate::BnbSettings::flat_dive_batches`]): after a step that left
+//!   the bound flat (risen by at most [`FLAT`], relative), the next step first fixes twice as
+//!   many columns at once: the pick and the next least fractional open columns of its level,
+//!   each to its nearest integer. The batch is kept only when its bound stays flat too, and the
+//!   size doubles again; otherwise the step falls back to the single pick and the size to 1. On
+//!   the 2-finger rotation the last-level dive settles McCormick cells whose fixing moves the
+//!   bound by under 2e-4 in 1130: 9 relaxations instead of 20, the same point (BENCHMARKS.md,
+//!   "Flat-bound batches in the dive").
 //!
 //! Every candidate is checked against the problem's own bounds and rows before it is returned,
 //! and its value is the exact objective at the returned point.
@@ -32,6 +40,10 @@ pub(crate) const MAX_DIVE_SOLVES: usize = 64;
 /// at 0.2 the 1-finger block slide's dive no longer finds the optimum (BENCHMARKS.md, "The
 /// root's fractional dive").
 pub(crate) const NEARLY_INTEGRAL: f64 = 0.1;
+
+/// A dive step whose bound rose by at most this, relative to `max(1, |bound|)`, held the bound
+/// flat: the next step tries a batch twice the size (module documentation).
+pub(crate) const FLAT: f64 = 1e-6;
 
 impl Worker {
     /// Checks a full point (integer columns already integral) and returns it as a candidate.
@@ -138,6 +150,9 @@ impl Worker {
         let mut lb = lb.to_vec();
         let mut ub = ub.to_vec();
         let mut x = x.to_vec();
+        // the batch the next step tries while the bound holds flat (module documentation)
+        let (mut batch, mut last_bound) = (1usize, f64::NEG_INFINITY);
+        let flat = |bound: f64, last: f64| last.is_finite() && bound - last <= FLAT * last.abs().max(1.0);
         for _ in 0..MAX_DIVE_SOLVES {
             let (pick, settled) = dive_pick(p, &lb, &ub, &x, sh.tol.int);
             let Some(j) = pick else {
@@ -145,6 +160,30 @@ impl Worker {
             };
             let values = column_choices(x[j], lb[j], ub[j]);
             let near = values[0];
+            if sh.settings.flat_dive_batches && batch > 1 {
+                let group = flat_batch(p, &lb, &ub, &x, j, batch, sh.tol.int);
+                if group.len() > 1 {
+                    let (mut tlb, mut tub) = (lb.clone(), ub.clone());
+                    for &(k, v) in &group {
+                        tlb[k] = v;
+                        tub[k] = v;
+                    }
+                    let seeds: Vec<usize> = group.iter().map(|f| f.0).collect();
+                    if let BoxResult::Bounded { bound, x: y, usable: true, .. } =
+                        self.propagate_and_solve(p, &mut tlb, &mut tub, Some(&seeds))?
+                    {
+                        if flat(bound, last_bound) && !sh.tol.prunes(bound, cutoff) {
+                            self.stats.flat_batches += 1;
+                            self.stats.flat_batch_columns += group.len() as u64;
+                            (lb, ub, x, last_bound) = (tlb, tub, y, bound);
+                            batch *= 2;
+                            continue;
+                        }
+                    }
+                    self.stats.flat_batches_refused += 1;
+                }
+                batch = 1;
+            }
             // first try fixing the settled columns together with the pick, then the pick alone
             // (each direction once)
             let mut tries: Vec<Vec<(usize, f64)>> = Vec::new();
@@ -186,12 +225,39 @@ impl Worker {
             if sh.tol.prunes(bound, cutoff) {
                 return Ok(None);
             }
-            lb = tlb;
-            ub = tub;
-            x = y;
+            batch = if flat(bound, last_bound) { 2 * batch } else { 1 };
+            (lb, ub, x, last_bound) = (tlb, tub, y, bound);
         }
         self.complete_point(sh, &x, "diving")
     }
+}
+
+/// The pick `j` and the next least fractional open (fractional) integer columns of its
+/// priority level, `size` in all, each at its nearest value in the box: a flat-bound batch.
+fn flat_batch(
+    p: &Problem,
+    lb: &[f64],
+    ub: &[f64],
+    x: &[f64],
+    j: usize,
+    size: usize,
+    int_tol: f64,
+) -> Vec<(usize, f64)> {
+    let level = |k: usize| p.priority.get(k).copied().unwrap_or(0);
+    let mut open: Vec<(f64, usize)> = p
+        .int_cols
+        .iter()
+        .filter(|&&k| k != j && lb[k] < ub[k] && level(k) == level(j))
+        .map(|&k| ((x[k] - x[k].round()).abs(), k))
+        .filter(|&(d, _)| d > int_tol)
+        .collect();
+    // stable: ties keep the model's order
+    open.sort_by(|a, b| a.0.total_cmp(&b.0));
+    std::iter::once(j)
+        .chain(open.into_iter().map(|(_, k)| k))
+        .take(size)
+        .map(|k| (k, x[k].round().max(lb[k]).min(ub[k])))
+        .collect()
 }
 
 /// The values to try for an integer column at relaxation value `x` within `[lb, ub]`: the

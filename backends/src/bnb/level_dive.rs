@@ -19,7 +19,9 @@
 //! before it ([`crate::BnbSettings::last_level_dive`]), the last level's decisions are what went
 //! wrong (choices the relaxation's values could not tell apart, such as the McCormick cells on
 //! either side of a lever at a cell's edge): the fractional dive settles that level again, one
-//! column per relaxation, from the box and point before it, and the better point is kept. When
+//! column per relaxation (or a flat-bound batch while the bound holds flat,
+//! [`crate::BnbSettings::flat_dive_batches`]), from the box and point before it, and the better
+//! point is kept. When
 //! the earlier levels lost more, the point's gap is theirs, and a dive over the last level would
 //! only cost relaxations.
 //!

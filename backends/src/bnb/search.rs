@@ -660,6 +660,12 @@ impl<'a> Search<'a> {
                 st.last_level_dives, st.last_level_dive_points
             ));
         }
+        if st.flat_batches + st.flat_batches_refused > 0 {
+            self.notes.push(format!(
+                "flat-bound dive batches: {} kept, fixing {} integer column(s) with the bound flat, {} refused",
+                st.flat_batches, st.flat_batch_columns, st.flat_batches_refused
+            ));
+        }
         if self.opts.bnb.reduced_cost_tightening {
             self.notes.push(format!(
                 "reduced-cost tightening: {} integer column bound(s) narrowed against the incumbent, {} relaxation(s) solved again for it",

@@ -272,6 +272,16 @@ fn iterative_refinement_keeps_every_optimum() {
 }
 
 #[test]
+fn flat_dive_batches_keep_every_optimum() {
+    // a heuristic's change: the verdicts and optima against the enumeration with it on and off
+    let on = SolveOptions::default();
+    assert!(on.bnb.flat_dive_batches, "on by default");
+    let mut off = SolveOptions::default();
+    off.bnb.flat_dive_batches = false;
+    setting_keeps_every_optimum(1160..1220, &on, &off, "flat-bound dive batches", |_, _| {});
+}
+
+#[test]
 fn parent_dual_bounds_keep_every_optimum() {
     // on these small instances no child is closed by its parent's bound (the reduced-cost
     // tightening at the parent already settles what it would); the bound's validity is tested

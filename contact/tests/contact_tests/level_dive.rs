@@ -66,8 +66,8 @@ fn the_level_dive_decides_the_two_finger_lift_at_the_root() {
 }
 
 /// The 2-finger in-place rotation: the level dive settles the facets at bound −1130.2406 (the
-/// root's is −1130.46), then loses 3.3 in the McCormick cells, more than the facets lost. The last-level dive settles the cells again one per
-/// relaxation and finds the optimum at the root; without it the tree finds it later (30 nodes
+/// root's is −1130.46), then loses 3.3 in the McCormick cells, more than the facets lost. The last-level dive settles the cells again by the
+/// fractional dive (one column per relaxation, or a flat-bound batch) and finds the optimum at the root; without it the tree finds it later (30 nodes
 /// against 15 in a release build, BENCHMARKS.md).
 #[test]
 fn the_last_level_dive_finds_the_rotation_optimum_at_the_root() {
