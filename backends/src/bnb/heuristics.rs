@@ -351,4 +351,25 @@ mod tests {
         let integral = [1.0, 0.0, 1.0, 0.0, 0.0];
         assert_eq!(dive_pick(&p, &lb, &ub, &integral, 1e-6).0, None);
     }
+
+    #[test]
+    fn a_flat_batch_takes_the_pick_then_the_least_fractional_open_columns_of_its_level() {
+        // level 2: columns 0 (0.3), 1 (0.45), 2 (0.1), 3 (integral), 4 (0.2, fixed by the box);
+        // level 1: column 5 (0.05, the least fractional of all, but another level)
+        let x = [0.3, 0.55, 0.9, 1.0, 0.2, 0.05];
+        let p = Problem::binaries_for_tests(6, vec![2, 2, 2, 2, 2, 1], vec![]);
+        let (lb, mut ub) = (p.lb.clone(), p.ub.clone());
+        ub[4] = 0.0;
+        // the pick first (whatever its fractionality), then 2 (0.1 from 1), then 1 (0.45)
+        assert_eq!(flat_batch(&p, &lb, &ub, &x, 0, 3, 1e-6), vec![(0, 0.0), (2, 1.0), (1, 1.0)]);
+        // the size is a cap: the level has no more fractional open columns than these
+        assert_eq!(flat_batch(&p, &lb, &ub, &x, 0, 8, 1e-6).len(), 3);
+        assert_eq!(flat_batch(&p, &lb, &ub, &x, 1, 2, 1e-6), vec![(1, 1.0), (2, 1.0)]);
+        // a pick of level 1 has no other fractional open column on its level
+        assert_eq!(flat_batch(&p, &lb, &ub, &x, 5, 4, 1e-6), vec![(5, 0.0)]);
+        // a column the box fixes is left out (column 0 at 1)
+        let mut lb2 = lb.clone();
+        lb2[0] = 1.0;
+        assert_eq!(flat_batch(&p, &lb2, &ub, &x, 2, 2, 1e-6), vec![(2, 1.0), (1, 1.0)]);
+    }
 }

@@ -417,8 +417,14 @@ pub fn solve_with_mode(
         polish_iterations = polished.iterations;
         res.notes.push(match polished.candidate {
             Some(c) => {
+                // (the search's own notes on its final gap describe the point before the polish)
+                let gap = if res.bound.is_finite() {
+                    format!("; the absolute gap to the search's bound {:.3e}", c.value - res.bound)
+                } else {
+                    String::new()
+                };
                 let note = format!(
-                    "final polish: the incumbent's integer assignment solved again over the model's rows without the {cut_rows} cut row(s): objective {:.10e} -> {:.10e}",
+                    "final polish: the incumbent's integer assignment solved again over the model's rows without the {cut_rows} cut row(s): objective {:.10e} -> {:.10e}{gap}",
                     form.user_objective(inc.value),
                     form.user_objective(c.value)
                 );
