@@ -707,13 +707,26 @@ fn solve_with_and_without_flag(scene: &str, flag: &str, value: &str) -> ((String
     ((default, nodes), (flagged, flagged_nodes))
 }
 
-/// `mico bench` takes `--{flag} {value}` and its header says `{header} {value},`.
+/// `mico bench` takes `--{flag} {value}` and its header says `{header} {value}` (followed by a
+/// comma, or ending the line for the header's last setting).
 fn check_bench_flag(flag: &str, value: &str, header: &str) {
     let option = format!("--{flag}");
     let args = ["bench", "--only", "block_lift_1f", "--repeat", "1", "--backends", "bnb", &option, value];
     let o = mico(&args);
     let table = String::from_utf8_lossy(&o.stdout);
-    assert!(o.status.success() && table.contains(&format!("{header} {value},")), "{table}");
+    let said = [",", "\n"].iter().any(|end| table.contains(&format!("{header} {value}{end}")));
+    assert!(o.status.success() && said, "{table}");
+}
+
+/// With its default, `--{flag}` (an on-by-default `bnb` setting) fires on `scene`: the note
+/// `{note}K …` counts K > 0; with `off` the note is absent (and the optimum the same, checked by
+/// [`solve_with_and_without_flag`]).
+fn fires_by_default_only(scene: &str, flag: &str, note: &str) {
+    let ((default, _), (off, _)) = solve_with_and_without_flag(scene, flag, "off");
+    let prefix = format!("note       {note}");
+    let line = default.lines().find_map(|l| l.strip_prefix(prefix.as_str())).unwrap_or_else(|| panic!("{default}"));
+    assert!(note_word(line, 0) > 0, "{line}");
+    assert!(!off.contains(&prefix), "{off}");
 }
 
 /// The number at word `i` of a note.
@@ -801,11 +814,7 @@ fn parent_dual_bounds_are_on_by_default_and_keep_the_optimum() {
     }
     // the 2-finger block pivot: 7 of its 43 nodes close by their parent's bound in a release
     // build (BENCHMARKS.md, "The parent's dual bound")
-    let ((default, _), (off, _)) = solve_with_and_without_flag("block_pivot_2f", "parent-dual-bounds", "off");
-    let prefix = "note       parent dual bounds: ";
-    let note = default.lines().find_map(|l| l.strip_prefix(prefix)).unwrap_or_else(|| panic!("{default}"));
-    assert!(note_word(note, 0) > 0, "{note}");
-    assert!(!off.contains(prefix), "{off}");
+    fires_by_default_only("block_pivot_2f", "parent-dual-bounds", "parent dual bounds: ");
     check_bench_flag("parent-dual-bounds", "off", "parent dual bounds");
 }
 
@@ -817,13 +826,6 @@ fn flat_dive_batches_are_on_by_default_and_keep_the_optimum() {
     // the 2-finger rotation: the last-level dive fixes McCormick cells that leave the bound flat,
     // 9 relaxations instead of 20 in a release build (BENCHMARKS.md, "Flat-bound batches in the
     // dive")
-    let ((default, _), (off, _)) = solve_with_and_without_flag("transverse_rotate_2f", "flat-dive-batches", "off");
-    let prefix = "note       flat-bound dive batches: ";
-    let note = default.lines().find_map(|l| l.strip_prefix(prefix)).unwrap_or_else(|| panic!("{default}"));
-    assert!(note_word(note, 0) > 0, "{note}");
-    assert!(!off.contains(prefix), "{off}");
-    let args = ["bench", "--only", "block_lift_1f", "--repeat", "1", "--backends", "bnb", "--flat-dive-batches", "off"];
-    let o = mico(&args);
-    let table = String::from_utf8_lossy(&o.stdout);
-    assert!(o.status.success() && table.contains("last-level dive on, flat-bound dive batches off\n"), "{table}");
+    fires_by_default_only("transverse_rotate_2f", "flat-dive-batches", "flat-bound dive batches: ");
+    check_bench_flag("flat-dive-batches", "off", "flat-bound dive batches");
 }

@@ -45,17 +45,26 @@ pub(crate) const NEARLY_INTEGRAL: f64 = 0.1;
 /// flat: the next step tries a batch twice the size (module documentation).
 pub(crate) const FLAT: f64 = 1e-6;
 
+/// A full point (integer columns already integral) as a candidate of `p`, when it passes the
+/// problem's check (bounds, integrality and rows within the tolerances) with a finite value.
+pub(crate) fn candidate(
+    p: &Problem,
+    x: Vec<f64>,
+    feas_tol: f64,
+    int_tol: f64,
+    source: &'static str,
+) -> Option<Candidate> {
+    if p.scaled_violation(&x, feas_tol, int_tol) > 1.0 {
+        return None;
+    }
+    let value = p.objective(&x);
+    value.is_finite().then_some(Candidate { value, x, source })
+}
+
 impl Worker {
     /// Checks a full point (integer columns already integral) and returns it as a candidate.
     fn accept(&self, sh: &Shared, x: Vec<f64>, source: &'static str) -> Option<Candidate> {
-        let p = sh.p;
-        if p.scaled_violation(&x, sh.tol.feas, sh.tol.int) <= 1.0 {
-            let value = p.objective(&x);
-            if value.is_finite() {
-                return Some(Candidate { value, x, source });
-            }
-        }
-        None
+        candidate(sh.p, x, sh.tol.feas, sh.tol.int, source)
     }
 
     /// Completes a point whose integer columns are (to be) rounded (see the module
@@ -83,9 +92,21 @@ impl Worker {
         if p.int_cols.is_empty() {
             return Ok(None);
         }
-        // fixed-integer QP
-        let mut lb = sh.root_lb.to_vec();
-        let mut ub = sh.root_ub.to_vec();
+        Ok(self.fixed_integer_qp(p, sh.root_lb, sh.root_ub, &r)?.and_then(|y| self.accept(sh, y, source)))
+    }
+
+    /// The fixed-integer QP of the integer values in `r`: those columns fixed in the box
+    /// `lb`/`ub`, propagated, the relaxation solved over the continuous columns. Returns its
+    /// point (integer columns at `r`'s values, every column clipped into the problem's bounds),
+    /// or `None` when a value lies outside the box, propagation or the solve fails.
+    pub fn fixed_integer_qp(
+        &mut self,
+        p: &Problem,
+        lb: &[f64],
+        ub: &[f64],
+        r: &[f64],
+    ) -> Result<Option<Vec<f64>>, String> {
+        let (mut lb, mut ub) = (lb.to_vec(), ub.to_vec());
         for &j in &p.int_cols {
             if r[j] < lb[j] || r[j] > ub[j] {
                 return Ok(None);
@@ -93,19 +114,37 @@ impl Worker {
             lb[j] = r[j];
             ub[j] = r[j];
         }
-        match self.propagate_and_solve(p, &mut lb, &mut ub, Some(&p.int_cols))? {
-            BoxResult::Bounded { x: y, usable: true, .. } => {
-                let mut y = y;
-                for j in 0..p.n {
-                    if p.integer[j] {
-                        y[j] = r[j];
-                    }
-                    y[j] = y[j].max(p.lb[j]).min(p.ub[j]);
-                }
-                Ok(self.accept(sh, y, source))
+        let BoxResult::Bounded { x: mut y, usable: true, .. } =
+            self.propagate_and_solve(p, &mut lb, &mut ub, Some(&p.int_cols))?
+        else {
+            return Ok(None);
+        };
+        for j in 0..p.n {
+            if p.integer[j] {
+                y[j] = r[j];
             }
-            _ => Ok(None),
+            y[j] = y[j].max(p.lb[j]).min(p.ub[j]);
         }
+        Ok(Some(y))
+    }
+
+    /// The box `lb`/`ub` with the columns of `fix` fixed to their values, propagated from them,
+    /// and its relaxation: one step of a dive.
+    fn fix_and_solve(
+        &mut self,
+        p: &Problem,
+        lb: &[f64],
+        ub: &[f64],
+        fix: &[(usize, f64)],
+    ) -> Result<(Vec<f64>, Vec<f64>, BoxResult), String> {
+        let (mut tlb, mut tub) = (lb.to_vec(), ub.to_vec());
+        for &(k, v) in fix {
+            tlb[k] = v;
+            tub[k] = v;
+        }
+        let seeds: Vec<usize> = fix.iter().map(|f| f.0).collect();
+        let result = self.propagate_and_solve(p, &mut tlb, &mut tub, Some(&seeds))?;
+        Ok((tlb, tub, result))
     }
 
     /// Rounding heuristic: completion of the relaxation point `x`, rounded group-wise first
@@ -163,14 +202,8 @@ impl Worker {
             if sh.settings.flat_dive_batches && batch > 1 {
                 let group = flat_batch(p, &lb, &ub, &x, j, batch, sh.tol.int);
                 if group.len() > 1 {
-                    let (mut tlb, mut tub) = (lb.clone(), ub.clone());
-                    for &(k, v) in &group {
-                        tlb[k] = v;
-                        tub[k] = v;
-                    }
-                    let seeds: Vec<usize> = group.iter().map(|f| f.0).collect();
-                    if let BoxResult::Bounded { bound, x: y, usable: true, .. } =
-                        self.propagate_and_solve(p, &mut tlb, &mut tub, Some(&seeds))?
+                    if let (tlb, tub, BoxResult::Bounded { bound, x: y, usable: true, .. }) =
+                        self.fix_and_solve(p, &lb, &ub, &group)?
                     {
                         if flat(bound, last_bound) && !sh.tol.prunes(bound, cutoff) {
                             self.stats.flat_batches += 1;
@@ -188,12 +221,12 @@ impl Worker {
             // (each direction once)
             let mut tries: Vec<Vec<(usize, f64)>> = Vec::new();
             if !settled.is_empty() {
-                let mut batch: Vec<(usize, f64)> =
+                let mut with_settled: Vec<(usize, f64)> =
                     settled.iter().map(|&k| (k, x[k].round().max(lb[k]).min(ub[k]))).collect();
                 if !settled.contains(&j) {
-                    batch.push((j, near));
+                    with_settled.push((j, near));
                 }
-                tries.push(batch);
+                tries.push(with_settled);
             }
             tries.push(vec![(j, near)]);
             if let Some(&other) = values.get(1) {
@@ -203,19 +236,12 @@ impl Worker {
             // every value tried is within the box: rounded ones are clamped into it, and
             // `column_choices` offers only values inside
             for fix in tries {
-                let mut tlb = lb.clone();
-                let mut tub = ub.clone();
-                let seeds: Vec<usize> = fix.iter().map(|f| f.0).collect();
-                for (k, v) in fix {
-                    tlb[k] = v;
-                    tub[k] = v;
-                }
-                match self.propagate_and_solve(p, &mut tlb, &mut tub, Some(&seeds))? {
-                    BoxResult::Bounded { bound, x: y, usable: true, .. } => {
+                match self.fix_and_solve(p, &lb, &ub, &fix)? {
+                    (tlb, tub, BoxResult::Bounded { bound, x: y, usable: true, .. }) => {
                         solved = Some((tlb, tub, bound, y));
                         break;
                     }
-                    BoxResult::Infeasible => continue,
+                    (_, _, BoxResult::Infeasible) => continue,
                     _ => return Ok(None),
                 }
             }

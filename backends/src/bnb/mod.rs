@@ -406,35 +406,38 @@ pub fn solve_with_mode(
     let mut res = search.run().map_err(solver_error)?;
     let mut polish_iterations = 0;
     let cut_rows = before_cuts.as_ref().map_or(0, |m| p.rows.len() - m.rows.len());
-    if let (Some(_), Some(_), true, true) = (&before_cuts, &res.incumbent, cut_rows > 0, stopper.is_stopped()) {
-        res.notes.push(
-            "final polish: not run, the time limit or an interrupt having stopped the solve first; the search's point is kept"
-                .into(),
+    if let (Some(model), Some(inc), true) = (&before_cuts, &res.incumbent, cut_rows > 0) {
+        let without = format!(
+            "the incumbent's integer assignment solved again over the model's rows without the {cut_rows} cut row(s)"
         );
-    } else if let (Some(model), Some(inc), true) = (&before_cuts, &res.incumbent, cut_rows > 0) {
-        let polished =
-            polish::polish(model, inc, &lb, &ub, stopper, opts.feasibility_tol, int_tol).map_err(solver_error)?;
-        polish_iterations = polished.iterations;
-        res.notes.push(match polished.candidate {
-            Some(c) => {
-                // (the search's own notes on its final gap describe the point before the polish)
-                let gap = if res.bound.is_finite() {
-                    format!("; the absolute gap to the search's bound {:.3e}", c.value - res.bound)
-                } else {
-                    String::new()
-                };
-                let note = format!(
-                    "final polish: the incumbent's integer assignment solved again over the model's rows without the {cut_rows} cut row(s): objective {:.10e} -> {:.10e}{gap}",
-                    form.user_objective(inc.value),
-                    form.user_objective(c.value)
-                );
-                res.incumbent = Some(c);
-                note
+        let note = if stopper.is_stopped() {
+            "final polish: not run, the time limit or an interrupt having stopped the solve first; the search's point is kept".to_string()
+        } else {
+            let polished =
+                polish::polish(model, inc, &lb, &ub, stopper, opts.feasibility_tol, int_tol).map_err(solver_error)?;
+            polish_iterations = polished.iterations;
+            match polished.candidate {
+                Some(c) => {
+                    // (the search's own notes on its final gap describe the point before the polish)
+                    let gap = if res.bound.is_finite() {
+                        format!("; the absolute gap to the search's bound {:.3e}", c.value - res.bound)
+                    } else {
+                        String::new()
+                    };
+                    let note = format!(
+                        "final polish: {without}: objective {:.10e} -> {:.10e}{gap}",
+                        form.user_objective(inc.value),
+                        form.user_objective(c.value)
+                    );
+                    res.incumbent = Some(c);
+                    note
+                }
+                None => format!(
+                    "final polish: {without} gave no point that passes the model's check; the search's point is kept"
+                ),
             }
-            None => format!(
-                "final polish: the incumbent's integer assignment solved again over the model's rows without the {cut_rows} cut row(s) gave no point that passes the model's check; the search's point is kept"
-            ),
-        });
+        };
+        res.notes.push(note);
     }
 
     let mut report = SolveReport::empty("bnb", res.status);

@@ -14,7 +14,8 @@
 //!
 //! It runs only when the root added cuts: without them the search's QP is the model's already.
 
-use super::evaluate::{BoxResult, Candidate, Worker};
+use super::evaluate::{Candidate, Worker};
+use super::heuristics::candidate;
 use super::problem::Problem;
 use super::relaxation::{Stopper, Template};
 use std::sync::Arc;
@@ -41,36 +42,18 @@ pub(crate) fn polish(
     feas_tol: f64,
     int_tol: f64,
 ) -> Result<Polish, String> {
-    let mut none = Polish { candidate: None, iterations: 0 };
     if incumbent.x.len() != model.n {
-        return Ok(none);
+        return Ok(Polish { candidate: None, iterations: 0 });
     }
-    let (mut flb, mut fub) = (lb.to_vec(), ub.to_vec());
-    for &j in &model.int_cols {
-        let v = incumbent.x[j].round();
-        if v < flb[j] || v > fub[j] {
-            return Ok(none);
-        }
-        flb[j] = v;
-        fub[j] = v;
-    }
+    let r: Vec<f64> =
+        incumbent.x.iter().enumerate().map(|(j, &v)| if model.integer[j] { v.round() } else { v }).collect();
     let template = Arc::new(Template::new(model));
     let mut worker = Worker::new(model, template, lb, ub, stopper, feas_tol);
     // accuracy is the point of this one solve (the search turns the refinement off for speed)
     worker.relax.set_iterative_refinement(true);
-    let result = worker.propagate_and_solve(model, &mut flb, &mut fub, Some(&model.int_cols))?;
-    none.iterations = worker.take_stats().iterations;
-    let BoxResult::Bounded { x, usable: true, .. } = result else {
-        return Ok(none);
-    };
-    let y: Vec<f64> = x.iter().enumerate().map(|(j, &v)| v.max(model.lb[j]).min(model.ub[j])).collect();
-    if model.scaled_violation(&y, feas_tol, int_tol) > 1.0 {
-        return Ok(none);
-    }
-    let value = model.objective(&y);
-    if !value.is_finite() {
-        return Ok(none);
-    }
-    none.candidate = Some(Candidate { value, x: y, source: incumbent.source });
-    Ok(none)
+    let point = worker.fixed_integer_qp(model, lb, ub, &r)?;
+    Ok(Polish {
+        candidate: point.and_then(|y| candidate(model, y, feas_tol, int_tol, incumbent.source)),
+        iterations: worker.take_stats().iterations,
+    })
 }
