@@ -37,7 +37,7 @@ pub mod bnb;
 pub mod highs;
 
 pub use error::BackendError;
-pub use options::{BnbSettings, HighsSettings, Progress, ProgressCallback, SolveOptions, MAX_THREADS};
+pub use options::{BnbSettings, HighsSettings, Progress, ProgressCallback, SolveOptions, DEFAULT_REL_GAP, MAX_THREADS};
 pub use report::{SolveReport, Status};
 pub use tighten::{Range, RangeQuery, TightenStats};
 

@@ -223,13 +223,19 @@ impl Default for BnbSettings {
     }
 }
 
+/// The default relative gap of every solve, [`SolveOptions::rel_gap`], and of the command line's
+/// `--gap`: 1e-4, the default of HiGHS (`mip_rel_gap`) and Gurobi (`MIPGap`), so that "optimal"
+/// means what it means in those solvers. A solve proves its point within this fraction of the
+/// optimum and reports the bound it proved; ask for less (e.g. 1e-6) where a comparison needs it.
+pub const DEFAULT_REL_GAP: f64 = 1e-4;
+
 /// Options of one solve.
 #[derive(Clone)]
 pub struct SolveOptions {
     /// Wall-clock limit.
     pub time_limit: Option<Duration>,
     /// Relative gap at which a solve stops as optimal: `(incumbent − bound)/max(|incumbent|, 1e-10)`,
-    /// in `[0, 1)`.
+    /// in `[0, 1)` (default [`DEFAULT_REL_GAP`]).
     pub rel_gap: f64,
     /// Absolute gap at which a solve stops as optimal.
     pub abs_gap: f64,
@@ -278,7 +284,7 @@ impl Default for SolveOptions {
     fn default() -> Self {
         SolveOptions {
             time_limit: None,
-            rel_gap: 1e-6,
+            rel_gap: DEFAULT_REL_GAP,
             abs_gap: 1e-9,
             node_limit: None,
             threads: 1,

@@ -45,7 +45,7 @@ pub struct Args {
     #[arg(long, default_value_t = 20.0)]
     time_limit: f64,
     /// Relative gap of every solve (as `mico solve --gap`).
-    #[arg(long, default_value_t = 1e-6)]
+    #[arg(long, default_value_t = mico::backends::DEFAULT_REL_GAP)]
     gap: f64,
     /// Threads per backend of every solve (as `mico solve --threads`; a race runs each backend
     /// with this many).

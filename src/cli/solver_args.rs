@@ -15,8 +15,8 @@ pub struct SolverArgs {
     /// Time limit in seconds.
     #[arg(long)]
     pub time_limit: Option<f64>,
-    /// Relative gap.
-    #[arg(long, default_value_t = 1e-6)]
+    /// Relative gap at which a solve stops as optimal (the default is HiGHS's and Gurobi's).
+    #[arg(long, default_value_t = mico::backends::DEFAULT_REL_GAP)]
     pub gap: f64,
     /// Threads.
     #[arg(long, default_value_t = 1)]

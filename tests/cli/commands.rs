@@ -792,15 +792,15 @@ fn bench_takes_the_gap_and_threads_of_solve_and_checks_them_first() {
         return;
     }
     let args =
-        ["bench", "--only", "block_lift_1f", "--repeat", "1", "--backends", "bnb", "--gap", "1e-4", "--threads", "2"];
+        ["bench", "--only", "block_lift_1f", "--repeat", "1", "--backends", "bnb", "--gap", "1e-3", "--threads", "2"];
     let o = mico(&args);
     let table = String::from_utf8_lossy(&o.stdout);
-    assert!(o.status.success() && table.contains("relative gap 1e-4, 2 thread(s) per backend"), "{table}");
+    assert!(o.status.success() && table.contains("relative gap 1e-3, 2 thread(s) per backend"), "{table}");
     assert!(table.contains("proven_infeasible"), "{table}");
     // the defaults are solve's
     let o = mico(&["bench", "--only", "block_lift_1f", "--repeat", "1", "--backends", "bnb"]);
     let table = String::from_utf8_lossy(&o.stdout);
-    assert!(table.contains("relative gap 1e-6, 1 thread(s) per backend"), "{table}");
+    assert!(table.contains("relative gap 1e-4, 1 thread(s) per backend"), "{table}");
     for (flag, value, expected) in [("--gap", "1.5", "[0, 1)"), ("--threads", "0", "between 1 and 256")] {
         let err = fails(&["bench", "--only", "block_lift_1f", flag, value]);
         assert!(err.contains(&format!("{flag} {value} is invalid")) && err.contains(expected), "{err}");

@@ -28,7 +28,9 @@
 //! let z = m.add_var(VarSpec::binary().named("z")).unwrap();
 //! m.add(LinearConstraint::leq(x - 0.98 * z, 0.02)).unwrap();
 //! m.minimize((x - 0.06).square() + 0.001 * z).unwrap();
-//! let r = solve_model(&m, BackendKind::Highs, &LowerOptions::default(), &SolveOptions::default()).unwrap();
+//! // a proof to 1e-6 rather than the default gap of 1e-4
+//! let opts = SolveOptions { rel_gap: 1e-6, ..SolveOptions::default() };
+//! let r = solve_model(&m, BackendKind::Highs, &LowerOptions::default(), &opts).unwrap();
 //! assert_eq!(r.status, Status::Optimal);
 //! assert!((r.objective.unwrap() - 0.001).abs() < 1e-9); // the true cost, z = 1, x = 0.06
 //! let (bound, surrogate) = (r.bound.unwrap(), r.surrogate_objective.unwrap());

@@ -43,7 +43,7 @@ fn random_milp(seed: u64) -> Model {
 
 #[test]
 fn both_backends_give_the_same_optimum_on_random_milps() {
-    let opts = SolveOptions { time_limit: Some(Duration::from_secs(10)), ..SolveOptions::default() };
+    let opts = SolveOptions { time_limit: Some(Duration::from_secs(10)), ..crate::solve_options() };
     let (mut optimal, mut infeasible) = (0, 0);
     for seed in 0..60 {
         let m = random_milp(seed);

@@ -63,7 +63,7 @@ fn check_instance(seed: u64, opts: &SolveOptions) -> Status {
 
 #[test]
 fn random_miqps_match_enumeration() {
-    let opts = SolveOptions::default();
+    let opts = crate::solve_options();
     let (mut optimal, mut infeasible) = (0, 0);
     for seed in 0..300u64 {
         match check_instance(seed, &opts) {
@@ -110,9 +110,9 @@ fn reduced_cost_fixings(notes: &[String]) -> Option<u64> {
 fn reduced_cost_tightening_keeps_every_optimum_and_fires() {
     // both settings against the enumeration; the tightening must actually narrow bounds on
     // some instances, or this test would not exercise it
-    let on = SolveOptions::default();
+    let on = crate::solve_options();
     assert!(on.bnb.reduced_cost_tightening, "on by default");
-    let mut off = SolveOptions::default();
+    let mut off = crate::solve_options();
     off.bnb.reduced_cost_tightening = false;
     let mut fixings = 0;
     let mut instances_with_fixings = 0;
@@ -128,7 +128,7 @@ fn reduced_cost_tightening_keeps_every_optimum_and_fires() {
 fn with_a_large_gap_the_bound_stays_below_the_enumerated_optimum() {
     // a loose gap prunes early, and the parts reduced-cost tightening cuts away are then far
     // from the incumbent: their bounds must stay in the global bound for it to be valid
-    let opts = SolveOptions { rel_gap: 0.3, ..SolveOptions::default() };
+    let opts = SolveOptions { rel_gap: 0.3, ..crate::solve_options() };
     let mut tightened = 0;
     for seed in 420..560u64 {
         let inst = seeded_instance(seed);
@@ -155,6 +155,44 @@ fn with_a_large_gap_the_bound_stays_below_the_enumerated_optimum() {
     assert!(tightened >= 5, "the tightening fired on {tightened} instances");
 }
 
+#[test]
+fn at_the_default_gap_every_backend_answers_within_it_of_the_enumerated_optimum() {
+    // the library's own default (HiGHS's and Gurobi's 1e-4): a decided solve's point lies within
+    // that fraction of the optimum, and its bound on the optimum's side of it
+    let opts = SolveOptions::default();
+    assert_eq!(opts.rel_gap, mico_backends::DEFAULT_REL_GAP);
+    for kind in [BackendKind::Bnb, BackendKind::Highs].into_iter().filter(|k| k.is_compiled()) {
+        let mut decided = 0;
+        for seed in 0..120u64 {
+            let inst = seeded_instance(seed);
+            let Ok(l) = lower(&inst.model, &LowerOptions::plain()) else { continue };
+            let Some(best) = enumerate(&l.form).map(|v| l.form.user_objective(v)) else { continue };
+            let r = match solve_model(&inst.model, kind, &LowerOptions::default(), &opts) {
+                // HiGHS's tangent cuts need bounded squares (its documented limit)
+                Err(mico_backends::BackendError::Unsupported { .. }) if kind == BackendKind::Highs => continue,
+                r => r.unwrap(),
+            };
+            assert_eq!(r.status, Status::Optimal, "{kind} seed {seed}: {:?}", r.notes);
+            let (got, bound) = (r.objective.unwrap(), r.bound.unwrap());
+            // the enumeration's optimum is as accurate as Clarabel's gap tolerance (1e-8): the
+            // bound may pass it by that much; the point is as accurate as the solves
+            let (slack, accuracy) = (1e-8 * best.abs().max(1.0), 1e-6 * best.abs().max(1.0));
+            let allowed = (opts.rel_gap * best.abs()).max(opts.abs_gap) + accuracy;
+            let (worse, bound_past) = match inst.model.objective().sense {
+                mico_dsl::Sense::Minimize => (got - best, bound - best),
+                mico_dsl::Sense::Maximize => (best - got, best - bound),
+            };
+            assert!(bound_past <= slack, "{kind} seed {seed}: bound {bound} past the optimum {best} (point {got})");
+            assert!(
+                worse >= -accuracy && worse <= allowed,
+                "{kind} seed {seed}: {got} against the optimum {best} (allowed {allowed:e})"
+            );
+            decided += 1;
+        }
+        assert!(decided >= 40, "{kind}: {decided} instances compared");
+    }
+}
+
 /// The counts of a report's `root probing:` note: (binaries fixed, bound changes); `None`
 /// without the note (probing off, or the problem decided before it).
 fn probing_counts(notes: &[String]) -> Option<(u64, u64)> {
@@ -170,9 +208,9 @@ fn probing_counts(notes: &[String]) -> Option<(u64, u64)> {
 fn root_probing_keeps_every_optimum_and_fires() {
     // both settings against the enumeration; probing must fix or narrow something on some
     // instances (and prove some infeasible), or this test would not exercise it
-    let on = SolveOptions::default();
+    let on = crate::solve_options();
     assert!(on.bnb.probing, "on by default");
-    let mut off = SolveOptions::default();
+    let mut off = crate::solve_options();
     off.bnb.probing = false;
     let (mut fixed, mut tightened, mut proved) = (0, 0, 0);
     setting_keeps_every_optimum(560..650, &on, &off, "root probing", |_, notes| {
@@ -203,9 +241,9 @@ fn note_count(notes: &[String], prefix: &str, word: usize) -> Option<u64> {
 fn coefficient_tightening_keeps_every_optimum_and_fires() {
     // the tightening must change coefficients on some instances, or this test would not
     // exercise it
-    let on = SolveOptions::default();
+    let on = crate::solve_options();
     assert!(on.bnb.coefficient_tightening, "on by default");
-    let mut off = SolveOptions::default();
+    let mut off = crate::solve_options();
     off.bnb.coefficient_tightening = false;
     let mut fired = 0;
     setting_keeps_every_optimum(650..740, &on, &off, "coefficient tightening", |seed, notes| {
@@ -220,9 +258,9 @@ fn coefficient_tightening_keeps_every_optimum_and_fires() {
 #[test]
 fn implied_bound_cuts_keep_every_optimum_and_fire() {
     // the separation must add cuts on some instances, or this test would not exercise them
-    let off = SolveOptions::default();
+    let off = crate::solve_options();
     assert!(!off.bnb.implied_bound_cuts, "off by default");
-    let mut on = SolveOptions::default();
+    let mut on = crate::solve_options();
     on.bnb.implied_bound_cuts = true;
     let mut fired = 0;
     setting_keeps_every_optimum(740..830, &on, &off, "implied-bound cuts", |seed, notes| {
@@ -237,9 +275,9 @@ fn implied_bound_cuts_keep_every_optimum_and_fire() {
 #[test]
 fn mir_cuts_keep_every_optimum_and_fire() {
     // the separation must add cuts on some instances, or this test would not exercise them
-    let on = SolveOptions::default();
+    let on = crate::solve_options();
     assert!(on.bnb.mir_cuts, "on by default");
-    let mut off = SolveOptions::default();
+    let mut off = crate::solve_options();
     off.bnb.mir_cuts = false;
     let mut fired = 0;
     setting_keeps_every_optimum(920..1010, &on, &off, "c-MIR cuts", |_, notes| {
@@ -255,9 +293,9 @@ fn mir_cuts_keep_every_optimum_and_fire() {
 fn iterative_refinement_keeps_every_optimum() {
     // the node bounds come from the multipliers by weak duality, so the linear solves' accuracy
     // must not change a verdict or an optimum: both settings against the enumeration
-    let off = SolveOptions::default();
+    let off = crate::solve_options();
     assert!(!off.bnb.iterative_refinement, "off by default");
-    let mut on = SolveOptions::default();
+    let mut on = crate::solve_options();
     on.bnb.iterative_refinement = true;
     let mut searched = 0;
     setting_keeps_every_optimum(1010..1100, &on, &off, "iterative refinement on", |_, notes| {
@@ -274,9 +312,9 @@ fn iterative_refinement_keeps_every_optimum() {
 #[test]
 fn flat_dive_batches_keep_every_optimum() {
     // a heuristic's change: the verdicts and optima against the enumeration with it on and off
-    let on = SolveOptions::default();
+    let on = crate::solve_options();
     assert!(on.bnb.flat_dive_batches, "on by default");
-    let mut off = SolveOptions::default();
+    let mut off = crate::solve_options();
     off.bnb.flat_dive_batches = false;
     setting_keeps_every_optimum(1160..1220, &on, &off, "flat-bound dive batches", |_, _| {});
 }
@@ -286,9 +324,9 @@ fn parent_dual_bounds_keep_every_optimum() {
     // on these small instances no child is closed by its parent's bound (the reduced-cost
     // tightening at the parent already settles what it would); the bound's validity is tested
     // child by child in bnb_bounds.rs and on MIPLIB instances where it fires in bnb_instances.rs
-    let on = SolveOptions::default();
+    let on = crate::solve_options();
     assert!(on.bnb.parent_dual_bounds, "on by default");
-    let mut off = SolveOptions::default();
+    let mut off = crate::solve_options();
     off.bnb.parent_dual_bounds = false;
     setting_keeps_every_optimum(1100..1160, &on, &off, "parent dual bounds", |_, _| {});
 }
@@ -296,9 +334,9 @@ fn parent_dual_bounds_keep_every_optimum() {
 #[test]
 fn dropping_redundant_rows_keeps_every_optimum_and_fires() {
     // the sides must be left out on some instances, or this test would not exercise it
-    let off = SolveOptions::default();
+    let off = crate::solve_options();
     assert!(!off.bnb.drop_redundant_rows, "off by default");
-    let mut on = SolveOptions::default();
+    let mut on = crate::solve_options();
     on.bnb.drop_redundant_rows = true;
     let mut fired = 0;
     setting_keeps_every_optimum(830..920, &on, &off, "redundant row sides", |_, notes| {

@@ -29,7 +29,7 @@ fn optima() -> HashMap<String, Option<f64>> {
 }
 
 fn solve(name: &str, seconds: f64) -> SolveReport {
-    solve_with(name, seconds, SolveOptions::default())
+    solve_with(name, seconds, crate::solve_options())
 }
 
 fn solve_with(name: &str, seconds: f64, opts: SolveOptions) -> SolveReport {
@@ -52,7 +52,7 @@ fn mir_cuts_lift_the_root_and_keep_the_known_optima() {
     // egout and lseu are fixed-charge and knapsack structures where c-MIR cuts are known to
     // close much of the root gap; the optima must not move, and the bound must stay below them
     let optima = optima();
-    let on = SolveOptions::default();
+    let on = crate::solve_options();
     assert!(on.bnb.mir_cuts, "on by default");
     for (name, seconds) in [("egout", 20.0), ("flugpl", 20.0), ("small_mip", 20.0), ("lseu", 8.0), ("p0548", 8.0)] {
         let v = optima[name].expect("feasible instance");
@@ -102,7 +102,7 @@ fn mir_cuts_lift_the_root_and_keep_the_known_optima() {
 #[test]
 fn without_cut_rows_there_is_no_final_polish() {
     // the polish exists for the cut rows' sake: without them the search's QP is the model's
-    let mut off = SolveOptions::default();
+    let mut off = crate::solve_options();
     off.bnb.mir_cuts = false;
     let r = solve_with("flugpl", 30.0, off);
     assert_eq!(r.status, Status::Optimal, "{:?}", r.notes);
@@ -114,9 +114,9 @@ fn parent_dual_bounds_close_nodes_and_keep_the_known_optima() {
     // flugpl and lseu: children closed by their parent's multipliers over their propagated box
     // (8 and 11 in a release build), with the known optima either way
     let optima = optima();
-    let on = SolveOptions::default();
+    let on = crate::solve_options();
     assert!(on.bnb.parent_dual_bounds, "on by default");
-    let mut off = SolveOptions::default();
+    let mut off = crate::solve_options();
     off.bnb.parent_dual_bounds = false;
     for name in ["flugpl", "lseu"] {
         let v = optima[name].expect("feasible instance");

@@ -14,7 +14,7 @@ use mico_dsl::{lower, LowerError, LowerOptions};
 fn opts(level_dive: bool, dive_after_level_dive: bool) -> SolveOptions {
     SolveOptions {
         bnb: BnbSettings { level_dive, dive_after_level_dive, ..BnbSettings::default() },
-        ..SolveOptions::default()
+        ..crate::solve_options()
     }
 }
 

@@ -33,7 +33,7 @@ fn every_rule_and_selection_reaches_the_enumerated_optimum() {
         };
         for rule in RULES {
             for sel in SELECTIONS {
-                let mut opts = SolveOptions::default();
+                let mut opts = crate::solve_options();
                 opts.bnb.branching = rule;
                 opts.bnb.node_selection = sel;
                 let r = solve(&inst.model, &opts);
@@ -64,7 +64,7 @@ fn structured_instances_agree_across_rules_selections_and_threads() {
         for rule in RULES {
             for sel in SELECTIONS {
                 for threads in [1, 2] {
-                    let mut opts = SolveOptions { threads, ..SolveOptions::default() };
+                    let mut opts = SolveOptions { threads, ..crate::solve_options() };
                     opts.bnb.branching = rule;
                     opts.bnb.node_selection = sel;
                     let r = solve(&m, &opts);
@@ -85,8 +85,8 @@ fn structured_instances_agree_across_rules_selections_and_threads() {
 fn two_threads_match_one_thread_on_random_instances() {
     for seed in 0..25u64 {
         let inst = random_instance(3000 + seed, 8 + (seed as usize % 3), 3, 0.1);
-        let one = solve(&inst.model, &SolveOptions::default());
-        let two = solve(&inst.model, &SolveOptions { threads: 2, ..SolveOptions::default() });
+        let one = solve(&inst.model, &crate::solve_options());
+        let two = solve(&inst.model, &SolveOptions { threads: 2, ..crate::solve_options() });
         assert_eq!(one.status, two.status, "seed {seed}");
         if let (Some(a), Some(b)) = (one.objective, two.objective) {
             assert!(close(a, b, 1e-6), "seed {seed}: {a} vs {b}");
@@ -97,7 +97,7 @@ fn two_threads_match_one_thread_on_random_instances() {
 #[test]
 fn one_thread_is_deterministic() {
     let m = regions(8, 5, 11);
-    let opts = SolveOptions::default();
+    let opts = crate::solve_options();
     let a = solve(&m, &opts);
     let b = solve(&m, &opts);
     assert!(a.nodes > 5, "{}", a.nodes);
@@ -110,10 +110,10 @@ fn one_thread_is_deterministic() {
 #[test]
 fn node_limit_returns_the_incumbent_and_the_bound() {
     let m = regions(10, 5, 2);
-    let full = solve(&m, &SolveOptions::default());
+    let full = solve(&m, &crate::solve_options());
     assert_eq!(full.status, Status::Optimal);
     assert!(full.nodes > 1);
-    let r = solve(&m, &SolveOptions { node_limit: Some(1), ..SolveOptions::default() });
+    let r = solve(&m, &SolveOptions { node_limit: Some(1), ..crate::solve_options() });
     assert_eq!(r.status, Status::NodeLimit);
     assert_eq!(r.nodes, 1);
     let bound = r.bound.expect("a root bound");
@@ -128,14 +128,14 @@ fn node_limit_returns_the_incumbent_and_the_bound() {
 fn time_limit_returns_the_incumbent_and_the_bound() {
     let m = regions(40, 8, 9);
     let t = std::time::Instant::now();
-    let r = solve(&m, &SolveOptions { time_limit: Some(Duration::from_millis(300)), ..SolveOptions::default() });
+    let r = solve(&m, &SolveOptions { time_limit: Some(Duration::from_millis(300)), ..crate::solve_options() });
     assert!(t.elapsed() < Duration::from_secs(5), "{:?}", t.elapsed());
     assert_eq!(r.status, Status::TimeLimit);
     if let (Some(b), Some(o)) = (r.bound, r.objective) {
         assert!(b <= o, "{b} > {o}");
     }
     // an immediate limit proves nothing and returns nothing wrong
-    let r = solve(&m, &SolveOptions { time_limit: Some(Duration::ZERO), ..SolveOptions::default() });
+    let r = solve(&m, &SolveOptions { time_limit: Some(Duration::ZERO), ..crate::solve_options() });
     assert_eq!(r.status, Status::TimeLimit);
     assert!(r.objective.is_none() && r.bound.is_none());
 }
@@ -143,8 +143,8 @@ fn time_limit_returns_the_incumbent_and_the_bound() {
 #[test]
 fn gap_limit_stops_early_with_a_valid_bound() {
     let m = regions(10, 5, 2);
-    let exact = solve(&m, &SolveOptions::default());
-    let loose = solve(&m, &SolveOptions { rel_gap: 0.2, ..SolveOptions::default() });
+    let exact = solve(&m, &crate::solve_options());
+    let loose = solve(&m, &SolveOptions { rel_gap: 0.2, ..crate::solve_options() });
     assert_eq!(loose.status, Status::Optimal);
     let (o, b) = (loose.objective.unwrap(), loose.bound.unwrap());
     assert!(o - b <= 0.2 * o.abs() + 1e-9 && b <= exact.objective.unwrap() + 1e-9);
@@ -154,8 +154,8 @@ fn gap_limit_stops_early_with_a_valid_bound() {
 #[test]
 fn a_feasible_start_is_the_first_incumbent() {
     let m = regions(8, 5, 11);
-    let best = solve(&m, &SolveOptions::default());
-    let mut opts = SolveOptions { start: best.values.clone(), node_limit: Some(1), ..SolveOptions::default() };
+    let best = solve(&m, &crate::solve_options());
+    let mut opts = SolveOptions { start: best.values.clone(), node_limit: Some(1), ..crate::solve_options() };
     opts.bnb.heuristics = false;
     let r = solve(&m, &opts);
     assert!(r.notes.iter().any(|n| n.starts_with("start: feasible")), "{:?}", r.notes);
@@ -163,11 +163,11 @@ fn a_feasible_start_is_the_first_incumbent() {
     // an infeasible start is ignored, and said so
     let mut bad = best.values.clone().unwrap();
     bad.iter_mut().for_each(|v| *v = 0.0);
-    let r = solve(&m, &SolveOptions { start: Some(bad), ..SolveOptions::default() });
+    let r = solve(&m, &SolveOptions { start: Some(bad), ..crate::solve_options() });
     assert!(r.notes.iter().any(|n| n.starts_with("start: ignored")), "{:?}", r.notes);
     assert!(close(r.objective.unwrap(), best.objective.unwrap(), 1e-6));
     // a start of the wrong length too
-    let r = solve(&m, &SolveOptions { start: Some(vec![0.0; 3]), ..SolveOptions::default() });
+    let r = solve(&m, &SolveOptions { start: Some(vec![0.0; 3]), ..crate::solve_options() });
     assert!(r.notes.iter().any(|n| n.contains("expected")), "{:?}", r.notes);
 }
 
@@ -178,7 +178,7 @@ fn continuous_problems_are_just_the_root() {
     let y = m.add_var(VarSpec::free()).unwrap();
     m.add(LinearConstraint::geq(x + y, 1.0)).unwrap();
     m.minimize((x - 3.0).square() + (y + 1.0).square()).unwrap();
-    let r = solve(&m, &SolveOptions::default());
+    let r = solve(&m, &crate::solve_options());
     assert_eq!((r.status, r.nodes), (Status::Optimal, 1));
     // optimum: x = 2 (at its bound), y = -1 would give x + y = 1: feasible, f = 1
     assert!(close(r.objective.unwrap(), 1.0, 1e-6), "{:?}", r.objective);
@@ -190,7 +190,7 @@ fn continuous_problems_are_just_the_root() {
     m.add(LinearConstraint::leq(x + 2.0 * y, 4.0)).unwrap();
     m.add(LinearConstraint::leq(3.0 * x + y, 6.0)).unwrap();
     m.maximize(x + y).unwrap();
-    let r = solve(&m, &SolveOptions::default());
+    let r = solve(&m, &crate::solve_options());
     assert_eq!((r.status, r.nodes), (Status::Optimal, 1));
     assert!(close(r.objective.unwrap(), 2.8, 1e-6));
     assert!(r.bound.unwrap() >= r.objective.unwrap());
@@ -224,7 +224,7 @@ fn general_integers_match_enumeration() {
                 best = Some(best.map_or(v, |b: f64| b.min(v)));
             }
         }
-        let r = solve(&m, &SolveOptions::default());
+        let r = solve(&m, &crate::solve_options());
         match best {
             Some(v) => {
                 assert_eq!(r.status, Status::Optimal, "seed {seed}");
@@ -243,7 +243,7 @@ fn unbounded_and_infeasible_relaxations_are_told_apart() {
     let z = m.add_var(VarSpec::binary()).unwrap();
     m.add(LinearConstraint::geq(x - z, 0.0)).unwrap();
     m.minimize(-1.0 * x + z).unwrap();
-    let r = solve(&m, &SolveOptions::default());
+    let r = solve(&m, &crate::solve_options());
     assert_eq!(r.status, Status::Unbounded, "{:?}", r.notes);
     // an unbounded relaxation of an integer-infeasible problem is infeasible
     let mut m = Model::new("unb-inf");
@@ -252,7 +252,7 @@ fn unbounded_and_infeasible_relaxations_are_told_apart() {
     let w = m.add_var(VarSpec::binary()).unwrap();
     m.add(LinearConstraint::equals(z + w, 1.5)).unwrap();
     m.minimize(-1.0 * x + z).unwrap();
-    let r = solve(&m, &SolveOptions::default());
+    let r = solve(&m, &crate::solve_options());
     assert_eq!(r.status, Status::Infeasible, "{:?}", r.notes);
 }
 
@@ -260,11 +260,11 @@ fn unbounded_and_infeasible_relaxations_are_told_apart() {
 fn priorities_are_accepted_and_keep_the_optimum() {
     let m = regions(6, 4, 21);
     let mut form = lower(&m, &LowerOptions::default()).unwrap().form;
-    let plain = BnbBackend.solve(&form, &SolveOptions::default()).unwrap();
+    let plain = BnbBackend.solve(&form, &crate::solve_options()).unwrap();
     // branch on the last point's binaries first
     form.priorities = form.columns.iter().enumerate().map(|(j, c)| if c.integer { j as i32 } else { 0 }).collect();
     for rule in RULES {
-        let mut opts = SolveOptions::default();
+        let mut opts = crate::solve_options();
         opts.bnb.branching = rule;
         let r = BnbBackend.solve(&form, &opts).unwrap();
         assert_eq!(r.status, Status::Optimal);
@@ -286,7 +286,7 @@ fn progress_callback_and_log_report_the_search() {
             }
             seen.fetch_add(1, Ordering::Relaxed);
         })),
-        ..SolveOptions::default()
+        ..crate::solve_options()
     };
     opts.bnb.log_every_nodes = 5;
     let r = solve(&m, &opts);

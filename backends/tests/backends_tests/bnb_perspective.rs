@@ -12,7 +12,7 @@ use mico_backends::{solve_model, BackendKind, SolveOptions, Status};
 use mico_dsl::{lower, LowerOptions, StandardForm};
 
 fn solve(form_model: &mico_dsl::Model, perspective: bool) -> (f64, f64) {
-    let mut opts = SolveOptions::default();
+    let mut opts = crate::solve_options();
     opts.bnb.perspective = perspective;
     let r = solve_model(form_model, BackendKind::Bnb, &LowerOptions::default(), &opts).unwrap();
     assert_eq!(r.status, Status::Optimal, "{} (perspective {perspective}): {:?}", form_model.name(), r.notes);

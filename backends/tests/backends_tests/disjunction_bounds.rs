@@ -165,7 +165,7 @@ fn close(a: f64, b: f64) -> bool {
 }
 
 fn run(kind: BackendKind) {
-    let opts = SolveOptions { time_limit: Some(Duration::from_secs(10)), ..SolveOptions::default() };
+    let opts = SolveOptions { time_limit: Some(Duration::from_secs(10)), ..crate::solve_options() };
     let backend = kind.instance().unwrap();
     let (mut stronger, mut optimal, mut infeasible) = (0, 0, 0);
     for seed in 0..80 {

@@ -32,7 +32,7 @@ fn instances(count: u64) -> Vec<(u64, StandardForm, f64)> {
 /// A solve; `None` when HiGHS declines the form (a square unbounded over the column bounds has
 /// no tangent-cut outer approximation).
 fn try_solve(kind: BackendKind, form: &StandardForm, exchange: Option<Arc<IncumbentExchange>>) -> Option<SolveReport> {
-    let opts = SolveOptions { exchange, ..SolveOptions::default() };
+    let opts = SolveOptions { exchange, ..crate::solve_options() };
     match kind.instance().unwrap().solve(form, &opts) {
         Ok(r) => Some(r),
         Err(BackendError::Unsupported { .. }) if kind == BackendKind::Highs => None,

@@ -57,7 +57,7 @@ fn solve(name: &str, opts: &SolveOptions) -> Result<SolveReport, BackendError> {
 }
 
 fn opts() -> SolveOptions {
-    SolveOptions { time_limit: Some(LIMIT), ..SolveOptions::default() }
+    SolveOptions { time_limit: Some(LIMIT), ..crate::solve_options() }
 }
 
 fn assert_optimum(name: &str, r: &SolveReport) {

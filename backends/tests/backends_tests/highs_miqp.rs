@@ -29,7 +29,7 @@ impl Lcg {
 }
 
 fn opts() -> SolveOptions {
-    SolveOptions { time_limit: Some(LIMIT), ..SolveOptions::default() }
+    SolveOptions { time_limit: Some(LIMIT), ..crate::solve_options() }
 }
 
 fn solve(m: &Model, o: &SolveOptions) -> SolveReport {

@@ -14,7 +14,7 @@ use std::time::{Duration, Instant};
 const LIMIT: Duration = Duration::from_secs(30);
 
 fn opts() -> SolveOptions {
-    SolveOptions { time_limit: Some(LIMIT), ..SolveOptions::default() }
+    SolveOptions { time_limit: Some(LIMIT), ..crate::solve_options() }
 }
 
 /// Solves without bound propagation, so that HiGHS (not the lowering) has to decide.
@@ -178,7 +178,7 @@ fn time_limit_returns_the_incumbent_and_a_valid_bound() {
                 v.push(p.nodes);
             }
         })),
-        ..SolveOptions::default()
+        ..crate::solve_options()
     };
     let t = Instant::now();
     let r = solve_plain(&m, &o).unwrap();
@@ -204,7 +204,7 @@ fn time_limit_returns_the_incumbent_and_a_valid_bound() {
 #[test]
 fn node_limit_is_a_node_limit() {
     let m = market_split(4, 30, 5, false);
-    let o = SolveOptions { time_limit: Some(LIMIT), node_limit: Some(20), ..SolveOptions::default() };
+    let o = SolveOptions { time_limit: Some(LIMIT), node_limit: Some(20), ..crate::solve_options() };
     let r = solve_plain(&m, &o).unwrap();
     assert_eq!(r.status, Status::NodeLimit, "{r:?}");
     assert!(r.nodes >= 20 && r.nodes <= 40, "nodes {}", r.nodes);
@@ -217,7 +217,7 @@ fn node_limit_is_a_node_limit() {
 fn outer_approximation_stops_at_the_time_limit_with_its_bracket() {
     let m = market_split(4, 30, 3, true);
     let limit = Duration::from_millis(500);
-    let o = SolveOptions { time_limit: Some(limit), ..SolveOptions::default() };
+    let o = SolveOptions { time_limit: Some(limit), ..crate::solve_options() };
     let t = Instant::now();
     let r = solve_plain(&m, &o).unwrap();
     eprintln!(

@@ -21,3 +21,11 @@ mod perspective;
 mod race;
 mod tighten;
 mod xorshift;
+
+/// [`mico_backends::SolveOptions::default`] at a relative gap of 1e-6: these tests compare
+/// optima to 1e-6 with enumeration, known optima or another backend, and the default gap
+/// ([`mico_backends::DEFAULT_REL_GAP`], 1e-4) lets a correct solve stop up to 1e-4 above the
+/// optimum, so they ask for the proof they check.
+fn solve_options() -> mico_backends::SolveOptions {
+    mico_backends::SolveOptions { rel_gap: 1e-6, ..mico_backends::SolveOptions::default() }
+}

@@ -14,7 +14,7 @@ use std::time::Duration;
 use crate::on_off_instances::instance;
 
 fn opts() -> SolveOptions {
-    SolveOptions { time_limit: Some(Duration::from_secs(20)), ..SolveOptions::default() }
+    SolveOptions { time_limit: Some(Duration::from_secs(20)), ..crate::solve_options() }
 }
 
 fn optimum(model: &Model, kind: BackendKind) -> f64 {

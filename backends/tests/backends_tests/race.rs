@@ -24,7 +24,7 @@ fn the_race_reaches_the_enumerated_verdict_and_optimum() {
             Err(LowerError::Infeasible { .. }) => None,
             Err(e) => panic!("seed {seed}: lowering failed: {e}"),
         };
-        let r = solve_model(m, BackendKind::Race, &LowerOptions::default(), &SolveOptions::default()).unwrap();
+        let r = solve_model(m, BackendKind::Race, &LowerOptions::default(), &crate::solve_options()).unwrap();
         match expected {
             None => {
                 assert_eq!(r.status, Status::Infeasible, "seed {seed}: {:?}", r.notes);
@@ -92,11 +92,8 @@ fn an_interrupt_raised_during_a_mip_run_stops_it() {
                 flag.store(true, std::sync::atomic::Ordering::Relaxed);
             })
         };
-        let opts = SolveOptions {
-            interrupt: Some(flag),
-            time_limit: Some(Duration::from_secs(60)),
-            ..SolveOptions::default()
-        };
+        let opts =
+            SolveOptions { interrupt: Some(flag), time_limit: Some(Duration::from_secs(60)), ..crate::solve_options() };
         let r = solve_model(&m, kind, &LowerOptions::default(), &opts).unwrap();
         raiser.join().unwrap();
         assert_eq!(r.status, Status::Interrupted, "{kind}: {:?}", r.notes);
@@ -116,7 +113,7 @@ fn a_raised_interrupt_stops_every_backend_at_once() {
         let opts = SolveOptions {
             interrupt: Some(Arc::new(AtomicBool::new(true))),
             time_limit: Some(Duration::from_secs(60)),
-            ..SolveOptions::default()
+            ..crate::solve_options()
         };
         let r = solve_model(&inst.model, kind, &LowerOptions::default(), &opts).unwrap();
         assert_eq!(r.status, Status::Interrupted, "{kind}: {:?}", r.notes);
@@ -135,7 +132,7 @@ fn after_a_race_returns_its_losers_stop_and_never_call_the_progress_callback() {
     let mut left_running = 0;
     for seed in 0..20u64 {
         let inst = random_instance(seed, 4 + (seed as usize % 6), 2, 0.0);
-        let opts = SolveOptions { progress: Some(progress.clone()), ..SolveOptions::default() };
+        let opts = SolveOptions { progress: Some(progress.clone()), ..crate::solve_options() };
         let r = solve_model(&inst.model, BackendKind::Race, &LowerOptions::default(), &opts).unwrap();
         let at_return = calls.load(Ordering::SeqCst);
         if r.notes.iter().any(|n| n.contains("still stopping at return")) {

@@ -66,7 +66,7 @@ fn milp_range(m: &Model, x: Var, kind: BackendKind, opts: &SolveOptions) -> Opti
 
 #[test]
 fn ranges_contain_the_milp_range_and_cases_tighten_them() {
-    let opts = SolveOptions { time_limit: Some(Duration::from_secs(10)), ..SolveOptions::default() };
+    let opts = SolveOptions { time_limit: Some(Duration::from_secs(10)), ..crate::solve_options() };
     for kind in BackendKind::compiled() {
         let backend = kind.instance().unwrap();
         let (mut feasible, mut tighter) = (0, 0);
@@ -116,7 +116,7 @@ fn empty_relaxation_gives_empty_range() {
     let form = lower(&m, &lo).unwrap().form;
     for kind in BackendKind::compiled() {
         let q = [RangeQuery { column: x.index(), cases: Vec::new() }];
-        let (r, _) = kind.instance().unwrap().relaxation_ranges(&form, &q, &SolveOptions::default()).unwrap();
+        let (r, _) = kind.instance().unwrap().relaxation_ranges(&form, &q, &crate::solve_options()).unwrap();
         assert_eq!(r, vec![Range::Empty], "{kind}");
     }
 }
@@ -127,7 +127,7 @@ fn a_query_outside_the_form_is_an_error() {
     let form = lower(&m, &LowerOptions::default()).unwrap().form;
     let q = [RangeQuery { column: form.num_cols(), cases: Vec::new() }];
     for kind in BackendKind::compiled() {
-        let e = kind.instance().unwrap().relaxation_ranges(&form, &q, &SolveOptions::default()).unwrap_err();
+        let e = kind.instance().unwrap().relaxation_ranges(&form, &q, &crate::solve_options()).unwrap_err();
         assert!(e.to_string().contains("RangeQuery::column"), "{e}");
     }
 }
@@ -135,7 +135,7 @@ fn a_query_outside_the_form_is_an_error() {
 #[cfg(feature = "highs")]
 #[test]
 fn highs_warm_started_ranges_match_the_generic_path() {
-    let opts = SolveOptions::default();
+    let opts = crate::solve_options();
     let backend = BackendKind::Highs.instance().unwrap();
     for seed in 0..10 {
         let (m, bins, xs) = random_model(seed);

@@ -24,9 +24,9 @@ fn solve(backend: BackendKind, cost: CostTerms) -> (Status, Option<f64>) {
         // (`backends/src/bnb/polish.rs`) `bnb` ended at 0.0553807356 here, 1.4e-6 below the
         // optimum of its own integer assignment, at a point whose rows held to 1.1e-9 in the
         // search's QP with the cut rows (the session notes of 2026-12-24)
-        solve: SolveOptions { time_limit: Some(TIME_LIMIT), ..SolveOptions::default() },
+        solve: SolveOptions { time_limit: Some(TIME_LIMIT), ..crate::common::solve_options() },
         formulation: FormulationOptions { cost, ..FormulationOptions::default() },
-        ..PlanOptions::default()
+        ..crate::common::plan_options()
     };
     let p = plan(&scene, &opts).expect("plan runs");
     (p.solution.status, p.solution.objective)

@@ -22,9 +22,9 @@ fn solve(name: &str, backend: BackendKind, disjunctions: DisjunctionLowering) ->
     let scene = load(name);
     let opts = PlanOptions {
         backend,
-        solve: SolveOptions { time_limit: Some(TIME_LIMIT), ..SolveOptions::default() },
+        solve: SolveOptions { time_limit: Some(TIME_LIMIT), ..crate::common::solve_options() },
         formulation: FormulationOptions { disjunctions, ..FormulationOptions::default() },
-        ..PlanOptions::default()
+        ..crate::common::plan_options()
     };
     plan(&scene, &opts).unwrap_or_else(|e| panic!("{name} on {backend} ({disjunctions}): {e}"))
 }
@@ -121,7 +121,7 @@ fn the_hull_of_ct3_is_the_compact_linear_form() {
 #[cfg(feature = "clarabel")]
 #[test]
 fn the_hull_relaxation_bound_is_never_below_big_m() {
-    let opts = SolveOptions { time_limit: Some(TIME_LIMIT), ..SolveOptions::default() };
+    let opts = SolveOptions { time_limit: Some(TIME_LIMIT), ..crate::common::solve_options() };
     let bnb = BackendKind::Bnb.instance().unwrap();
     for name in SCENES {
         let mut bounds = Vec::new();

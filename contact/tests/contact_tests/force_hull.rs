@@ -32,9 +32,9 @@ fn solve(name: &str, backend: BackendKind, form: &FormulationOptions) -> Plan {
     let scene = load(name);
     let opts = PlanOptions {
         backend,
-        solve: SolveOptions { time_limit: Some(TIME_LIMIT), ..SolveOptions::default() },
+        solve: SolveOptions { time_limit: Some(TIME_LIMIT), ..crate::common::solve_options() },
         formulation: form.clone(),
-        ..PlanOptions::default()
+        ..crate::common::plan_options()
     };
     let (h, c) = (form.force_hull, form.force_cost);
     plan(&scene, &opts).unwrap_or_else(|e| panic!("{name} on {backend} (force hull {h}, cost {c}): {e}"))

@@ -61,9 +61,9 @@ fn bnb_reaches_the_same_optimum_with_priorities() {
     let run = |on: bool| {
         let opts = PlanOptions {
             backend: BackendKind::Bnb,
-            solve: SolveOptions { time_limit: Some(TIME_LIMIT), rel_gap: 1e-7, ..SolveOptions::default() },
+            solve: SolveOptions { time_limit: Some(TIME_LIMIT), rel_gap: 1e-7, ..crate::common::solve_options() },
             formulation: FormulationOptions { branching_priorities: on, ..FormulationOptions::default() },
-            ..PlanOptions::default()
+            ..crate::common::plan_options()
         };
         let p = plan(&scene, &opts).unwrap_or_else(|e| panic!("{e}"));
         (p.solution.status, p.solution.objective)

@@ -17,8 +17,8 @@ const TIME_LIMIT: Duration = Duration::from_secs(60);
 fn solve(name: &str, backend: BackendKind, interrupt: Option<Arc<AtomicBool>>) -> Plan {
     let opts = PlanOptions {
         backend,
-        solve: SolveOptions { time_limit: Some(TIME_LIMIT), interrupt, ..SolveOptions::default() },
-        ..PlanOptions::default()
+        solve: SolveOptions { time_limit: Some(TIME_LIMIT), interrupt, ..crate::common::solve_options() },
+        ..crate::common::plan_options()
     };
     plan(&load(name), &opts).unwrap_or_else(|e| panic!("{name} on {backend}: {e}"))
 }

@@ -18,9 +18,9 @@ const TIME_LIMIT: Duration = Duration::from_secs(20);
 fn solve(name: &str, backend: BackendKind, reach_bounds: bool) -> Plan {
     let opts = PlanOptions {
         backend,
-        solve: SolveOptions { time_limit: Some(TIME_LIMIT), ..SolveOptions::default() },
+        solve: SolveOptions { time_limit: Some(TIME_LIMIT), ..crate::common::solve_options() },
         formulation: FormulationOptions { reach_bounds, ..FormulationOptions::default() },
-        ..PlanOptions::default()
+        ..crate::common::plan_options()
     };
     plan(&load(name), &opts).unwrap_or_else(|e| panic!("{name}: {e}"))
 }

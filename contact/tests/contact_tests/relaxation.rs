@@ -23,7 +23,7 @@ fn relaxed(name: &str) -> StandardForm {
 #[test]
 fn the_relaxed_two_finger_lift_has_one_optimum_on_every_backend() {
     let form = relaxed("block_lift_2f");
-    let opts = SolveOptions { time_limit: Some(Duration::from_secs(60)), ..SolveOptions::default() };
+    let opts = SolveOptions { time_limit: Some(Duration::from_secs(60)), ..crate::common::solve_options() };
     let mut optima = Vec::new();
     for kind in BackendKind::compiled() {
         let r = kind.instance().unwrap().solve(&form, &opts).unwrap();

@@ -76,9 +76,9 @@ fn the_rows_order_the_first_step_facets() {
 fn solve(scene: &mico_contact::Scene, backend: BackendKind, order: Option<SymmetryOrder>) -> (Status, Option<f64>) {
     let opts = PlanOptions {
         backend,
-        solve: SolveOptions { time_limit: Some(TIME_LIMIT), rel_gap: 1e-7, ..SolveOptions::default() },
+        solve: SolveOptions { time_limit: Some(TIME_LIMIT), rel_gap: 1e-7, ..crate::common::solve_options() },
         formulation: with(order),
-        ..PlanOptions::default()
+        ..crate::common::plan_options()
     };
     let p = plan(scene, &opts).unwrap_or_else(|e| panic!("{}: {e}", scene.name()));
     (p.solution.status, p.solution.objective)

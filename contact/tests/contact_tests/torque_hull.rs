@@ -32,9 +32,9 @@ fn options(torque_hull: bool) -> FormulationOptions {
 fn solve(name: &str, backend: BackendKind, torque_hull: bool) -> Plan {
     let opts = PlanOptions {
         backend,
-        solve: SolveOptions { time_limit: Some(TIME_LIMIT), ..SolveOptions::default() },
+        solve: SolveOptions { time_limit: Some(TIME_LIMIT), ..crate::common::solve_options() },
         formulation: options(torque_hull),
-        ..PlanOptions::default()
+        ..crate::common::plan_options()
     };
     plan(&load(name), &opts).unwrap_or_else(|e| panic!("{name} on {backend} (torque hull {torque_hull}): {e}"))
 }
@@ -102,8 +102,8 @@ fn the_tool_pivot_optimum_rises_but_not_above_a_verified_plan() {
     assert!(!decided.is_empty(), "{name}: no backend decided both");
     let opts = PlanOptions {
         backend: BackendKind::compiled()[0],
-        solve: SolveOptions { time_limit: Some(TIME_LIMIT), ..SolveOptions::default() },
-        ..PlanOptions::default()
+        solve: SolveOptions { time_limit: Some(TIME_LIMIT), ..crate::common::solve_options() },
+        ..crate::common::plan_options()
     };
     let exact = plan_exact(&load(name), &opts, &ExactOptions::default()).unwrap();
     assert_eq!(exact.verdict, Verdict::Verified, "{name}: exact mode");

@@ -14,6 +14,24 @@ use mico_contact::solution::{EnvironmentForceSolution, FingerSolution, Solution,
 use mico_contact::Scene;
 use mico_dsl::{lower, LowerOptions, StandardForm};
 
+/// The relative gap of the test solves whose optima the tests compare to 1e-6 (with another
+/// backend's, formulation's or setting's): the default gap
+/// ([`mico_backends::DEFAULT_REL_GAP`], 1e-4) lets a correct solve stop up to 1e-4 above the
+/// optimum, so these tests ask for the proof they check.
+pub const TEST_REL_GAP: f64 = 1e-6;
+
+/// [`mico_backends::SolveOptions::default`] at [`TEST_REL_GAP`].
+pub fn solve_options() -> mico_backends::SolveOptions {
+    mico_backends::SolveOptions { rel_gap: TEST_REL_GAP, ..mico_backends::SolveOptions::default() }
+}
+
+/// [`mico_contact::planner::PlanOptions::default`] (the planner's settings) at [`TEST_REL_GAP`].
+pub fn plan_options() -> mico_contact::planner::PlanOptions {
+    let mut o = mico_contact::planner::PlanOptions::default();
+    o.solve.rel_gap = TEST_REL_GAP;
+    o
+}
+
 /// `contact/scenes`.
 pub fn scenes_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes")
@@ -36,7 +54,7 @@ pub fn relaxation_value(mut form: StandardForm, fix: Option<&[(String, f64)]>) -
         }
         c.integer = false;
     }
-    let opts = SolveOptions { time_limit: Some(std::time::Duration::from_secs(10)), ..SolveOptions::default() };
+    let opts = SolveOptions { time_limit: Some(std::time::Duration::from_secs(10)), ..solve_options() };
     let r = BackendKind::Bnb.instance().unwrap().solve(&form, &opts).unwrap();
     match r.status {
         BackendStatus::Optimal => r.objective.unwrap(),
@@ -61,8 +79,8 @@ pub fn plan_with_bnb_settings(
     use mico_contact::planner::{plan, PlanOptions};
     let opts = PlanOptions {
         backend,
-        solve: mico_backends::SolveOptions { time_limit: Some(time_limit), bnb, ..Default::default() },
-        ..PlanOptions::default()
+        solve: mico_backends::SolveOptions { time_limit: Some(time_limit), bnb, ..solve_options() },
+        ..plan_options()
     };
     plan(&load(name), &opts).unwrap_or_else(|e| panic!("{name} on {backend}: {e}"))
 }
