@@ -8,7 +8,7 @@
 use crate::bnb_common::{close, enumerate};
 use crate::on_off_instances::instance;
 use mico_backends::bnb::{NodeRelaxation, NodeStatus};
-use mico_backends::{solve_model, BackendKind, SolveOptions, Status};
+use mico_backends::{solve_model, BackendKind, Status};
 use mico_dsl::{lower, LowerOptions, StandardForm};
 
 fn solve(form_model: &mico_dsl::Model, perspective: bool) -> (f64, f64) {
