@@ -3,7 +3,7 @@
 //! [--reduced-costs on|off] [--strong-branching-candidates N] [--strong-branching-iterations N]
 //! [--adaptive-strong-branching on|off] [--dive-after-level-dive on|off] [--probing on|off]`:
 //! the main job. Solves every scene with every compiled backend, and with the race of them
-//! (`mico solve`'s default) when there are two (and every listed formulation,
+//! when there are two (`bnb`, with its default threads, is `mico solve`'s default backend) (and every listed formulation,
 //! symmetry choice and disjunction lowering), then prints one table; with `--print-bounds`, each
 //! scene and formulation's derived big-Ms and McCormick ranges first.
 //!
@@ -11,7 +11,7 @@
 //! limit is not repeated: its time is the limit); the table shows the median time.
 
 use super::solve::{bounds_report, parse_symmetry, ModelArgs, Symmetry};
-use super::solver_args::{check_output_path, time_limit, validate_flags, BnbArgs};
+use super::solver_args::{check_output_path, default_threads, time_limit, validate_flags, BnbArgs};
 use super::CliResult;
 use indicatif::{ProgressBar, ProgressStyle};
 use mico::backends::BackendKind;
@@ -48,9 +48,10 @@ pub struct Args {
     #[arg(long, default_value_t = mico::backends::DEFAULT_REL_GAP)]
     gap: f64,
     /// Threads per backend of every solve (as `mico solve --threads`; a race runs each backend
-    /// with this many).
-    #[arg(long, default_value_t = 1)]
-    threads: usize,
+    /// with this many) [default: `mico solve`'s for each backend: the machine's cores up to 2 for
+    /// `bnb`, 1 for `highs` and for each entrant of a race]
+    #[arg(long)]
+    threads: Option<usize>,
     /// Torque formulations to compare, comma-separated among `body`, `paper`.
     #[arg(long, value_delimiter = ',', default_value = "body")]
     formulations: Vec<String>,
@@ -138,7 +139,7 @@ pub fn run(a: Args) -> CliResult {
     // --gap and --threads checked before any work, as `mico solve` checks them
     validate_flags(&mico::backends::SolveOptions {
         rel_gap: a.gap,
-        threads: a.threads,
+        threads: a.threads.unwrap_or(1),
         ..PlanOptions::default().solve
     })?;
     no_repeats("--disjunctions", &a.disjunctions, ToString::to_string)?;
@@ -259,7 +260,7 @@ pub fn run(a: Args) -> CliResult {
                 let mut opts = PlanOptions { backend, formulation, ..PlanOptions::default() };
                 opts.solve.time_limit = time_limit(Some(a.time_limit))?;
                 opts.solve.rel_gap = a.gap;
-                opts.solve.threads = a.threads;
+                opts.solve.threads = a.threads.unwrap_or_else(|| default_threads(backend));
                 opts.solve.bnb = a.bnb.settings(opts.solve.bnb.clone());
                 let run = |opts: &PlanOptions| -> Result<(Plan, f64, u32), Box<dyn std::error::Error>> {
                     // a race returns before its loser stops: no run may share the cores with it
@@ -326,7 +327,14 @@ pub fn run(a: Args) -> CliResult {
         on_off(m.torque_hull)
     );
     println!("{}", a.bnb.describe(PlanOptions::default().solve.bnb));
-    println!("relative gap {:e}, {} thread(s) per backend", a.gap, a.threads);
+    let threads = match a.threads {
+        Some(k) => format!("{k} thread(s) per backend"),
+        None => {
+            let each: Vec<String> = backends.iter().map(|&b| format!("{} {}", b.name(), default_threads(b))).collect();
+            format!("thread(s) per backend as `mico solve`'s defaults ({})", each.join(", "))
+        }
+    };
+    println!("relative gap {:e}, {threads}", a.gap);
     print!("{}", table(&rows, a.repeat, a.time_limit));
     if let Some(p) = &a.csv {
         std::fs::write(p, csv(&rows)).map_err(|e| format!("cannot write `{}`: {e}", p.display()))?;

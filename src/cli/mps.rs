@@ -1,6 +1,6 @@
 //! `mico mps FILE.mps [--backend highs|bnb] [--time-limit S] [--gap G] [--threads N] [--json OUT.json]`
 
-use super::solver_args::{check_output_path, print_notes, print_race_lines, SolverArgs};
+use super::solver_args::{check_output_path, default_mps_backend, print_notes, print_race_lines, SolverArgs};
 use super::CliResult;
 use mico::backends::{solve_model, Status};
 use mico::dsl::io::read_mps_file;
@@ -21,8 +21,8 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> CliResult {
-    let kind = a.solver.backend()?;
-    let opts = a.solver.options(mico::backends::SolveOptions::default())?;
+    let kind = a.solver.backend(default_mps_backend())?;
+    let opts = a.solver.options(mico::backends::SolveOptions::default(), kind)?;
     if let Some(p) = &a.json {
         check_output_path("--json", p)?;
     }

@@ -9,18 +9,19 @@ use std::time::Duration;
 /// ([`BnbArgs`]).
 #[derive(clap::Args, Debug, Clone)]
 pub struct SolverArgs {
-    /// Backend: `highs` or `bnb` (among those compiled in), or `race` (every compiled backend at once, each on its own thread; the first to decide wins and stops the others)
-    #[arg(long, default_value_t = default_backend())]
-    pub backend: String,
+    /// Backend: `highs` or `bnb` (among those compiled in), or `race` (every compiled backend at once, each on its own thread; the first to decide wins and stops the others) [default: `bnb` for a scene, `race` for an MPS file, when both backends are compiled; else the one compiled]
+    #[arg(long)]
+    pub backend: Option<String>,
     /// Time limit in seconds.
     #[arg(long)]
     pub time_limit: Option<f64>,
     /// Relative gap at which a solve stops as optimal (the default is HiGHS's and Gurobi's).
     #[arg(long, default_value_t = mico::backends::DEFAULT_REL_GAP)]
     pub gap: f64,
-    /// Threads.
-    #[arg(long, default_value_t = 1)]
-    pub threads: usize,
+    /// Threads per backend [default: the machine's cores up to 2 for `bnb`, 1 for `highs` and
+    /// for each entrant of a race]
+    #[arg(long)]
+    pub threads: Option<usize>,
     /// Print the solver's log.
     #[arg(long)]
     pub verbose: bool,
@@ -164,19 +165,23 @@ impl BnbArgs {
 }
 
 impl SolverArgs {
-    /// The chosen backend (an error names the feature when it is not compiled in).
-    pub fn backend(&self) -> Result<BackendKind, Box<dyn Error>> {
-        Ok(self.backend.parse()?)
+    /// The chosen backend, `default` when `--backend` is not given (an error names the feature
+    /// when it is not compiled in).
+    pub fn backend(&self, default: BackendKind) -> Result<BackendKind, Box<dyn Error>> {
+        match &self.backend {
+            Some(name) => Ok(name.parse()?),
+            None => Ok(default),
+        }
     }
 
-    /// The solve options these flags describe, validated; `defaults`' where a flag has no say
-    /// (the planner's own, `PlanOptions::default().solve`, for a scene; the library's for an MPS
-    /// file).
-    pub fn options(&self, defaults: SolveOptions) -> Result<SolveOptions, Box<dyn Error>> {
+    /// The solve options these flags describe for a solve on `backend`, validated; `defaults`'
+    /// where a flag has no say (the planner's own, `PlanOptions::default().solve`, for a scene;
+    /// the library's for an MPS file), and [`default_threads`] without `--threads`.
+    pub fn options(&self, defaults: SolveOptions, backend: BackendKind) -> Result<SolveOptions, Box<dyn Error>> {
         let opts = SolveOptions {
             time_limit: time_limit(self.time_limit)?,
             rel_gap: self.gap,
-            threads: self.threads,
+            threads: self.threads.unwrap_or_else(|| default_threads(backend)),
             verbose: self.verbose,
             bnb: self.bnb.settings(defaults.bnb.clone()),
             ..defaults
@@ -225,14 +230,37 @@ pub fn print_notes(report: &SolveReport, verbose: bool) {
     }
 }
 
-/// `race` when more than one backend is compiled (the first to decide wins, on cores the other
-/// would leave idle), else the one compiled backend.
-pub fn default_backend() -> String {
-    let compiled = BackendKind::compiled();
-    match compiled.as_slice() {
-        [] => "none".into(),
-        [only] => only.name().to_string(),
-        _ => BackendKind::Race.name().to_string(),
+/// The backend `mico mps` runs without `--backend`: `race` when more than one backend is
+/// compiled (on standard MILP instances HiGHS is the stronger, on MIQPs only `bnb` solves the
+/// true problem; the first to decide wins, on cores the other would leave idle), else the one
+/// compiled backend.
+pub fn default_mps_backend() -> BackendKind {
+    match BackendKind::compiled().as_slice() {
+        [only] => *only,
+        _ => BackendKind::Race,
+    }
+}
+
+/// The backend `mico solve` runs on a scene without `--backend`: `bnb` when it is compiled, else
+/// the one compiled backend. On the paper's problem set `bnb` with its default threads decides
+/// every scene sooner than the race and than HiGHS (BENCHMARKS.md, "The default backend of a
+/// scene"), and it solves the true MIQP rather than a linearised cost.
+pub fn default_scene_backend() -> BackendKind {
+    if BackendKind::Bnb.is_compiled() {
+        BackendKind::Bnb
+    } else {
+        default_mps_backend()
+    }
+}
+
+/// The threads a solve on `backend` runs with without `--threads`: for `bnb`, the machine's cores
+/// up to 2 (its parallel node evaluation was measured on two; more are untested, pass
+/// `--threads` for them); 1 for HiGHS and for each entrant of a race, which already gives each
+/// backend a core of two.
+pub fn default_threads(backend: BackendKind) -> usize {
+    match backend {
+        BackendKind::Bnb => std::thread::available_parallelism().map_or(1, |n| n.get().min(2)),
+        _ => 1,
     }
 }
 

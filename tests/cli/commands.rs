@@ -235,28 +235,43 @@ fn bench_prints_the_bounds_of_each_scene_and_formulation() {
 }
 
 #[test]
-fn solve_races_both_backends_by_default_and_names_the_winner() {
+fn solve_runs_bnb_by_default_and_races_on_request() {
     let compiled = mico::backends::BackendKind::compiled();
     let scene = root().join("contact/scenes/block_slide_1f.toml");
-    let o = mico(&["solve", scene.to_str().unwrap(), "--time-limit", "30"]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let out = String::from_utf8_lossy(&o.stdout);
-    let field =
-        |name: &str| out.lines().find_map(|l| l.strip_prefix(name).map(|v| v.trim().to_string())).unwrap_or_default();
-    assert_eq!(field("status"), "optimal", "{out}");
+    let run = |extra: &[&str]| {
+        let mut args = vec!["solve", scene.to_str().unwrap(), "--time-limit", "30"];
+        args.extend_from_slice(extra);
+        let o = mico(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8_lossy(&o.stdout).into_owned()
+    };
+    let field = |out: &str, name: &str| {
+        out.lines().find_map(|l| l.strip_prefix(name).map(|v| v.trim().to_string())).unwrap_or_default()
+    };
+    let out = run(&[]);
+    assert_eq!(field(&out, "status"), "optimal", "{out}");
     // the time before the solve, which `seconds` does not cover, has its own line
-    let prepare = field("prepare");
+    let prepare = field(&out, "prepare");
     let before: f64 = prepare.split_whitespace().next().and_then(|v| v.parse().ok()).unwrap_or(-1.0);
     assert!(before >= 0.0 && prepare.ends_with("(reach bounds, formulation, lowering)"), "{out}");
-    let backend = field("backend");
+    // the default: bnb when compiled (with the machine's cores up to 2), no race
+    let expected = if compiled.contains(&mico::backends::BackendKind::Bnb) { "bnb" } else { compiled[0].name() };
+    assert_eq!(field(&out, "backend"), expected, "{out}");
+    assert!(field(&out, "race").is_empty(), "{out}");
+    if expected == "bnb" {
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get().min(2));
+        assert_eq!(field(&out, "threads"), format!("{cores} per backend"), "{out}");
+        assert_eq!(field(&run(&["--threads", "1"]), "threads"), "1 per backend", "--threads 1");
+    }
     if compiled.len() < 2 {
-        // one backend: it is the default, and there is no race
-        assert_eq!(backend, compiled[0].name(), "{out}");
-        assert!(field("race").is_empty(), "{out}");
         return;
     }
+    // the race on request: one thread per entrant, the winner named
+    let out = run(&["--backend", "race"]);
+    assert_eq!(field(&out, "threads"), "1 per backend", "{out}");
+    let backend = field(&out, "backend");
     assert!(backend == "highs" || backend == "bnb", "{out}");
-    let race = field("race");
+    let race = field(&out, "race");
     assert!(race.starts_with(&format!("{backend} decided first after ")), "{out}");
     let loser = if backend == "highs" { "bnb" } else { "highs" };
     assert!(race.contains(&format!("{loser} ")), "{out}");
@@ -800,7 +815,9 @@ fn bench_takes_the_gap_and_threads_of_solve_and_checks_them_first() {
     // the defaults are solve's
     let o = mico(&["bench", "--only", "block_lift_1f", "--repeat", "1", "--backends", "bnb"]);
     let table = String::from_utf8_lossy(&o.stdout);
-    assert!(table.contains("relative gap 1e-4, 1 thread(s) per backend"), "{table}");
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get().min(2));
+    let defaults = format!("relative gap 1e-4, thread(s) per backend as `mico solve`'s defaults (bnb {cores})");
+    assert!(table.contains(&defaults), "{table}");
     for (flag, value, expected) in [("--gap", "1.5", "[0, 1)"), ("--threads", "0", "between 1 and 256")] {
         let err = fails(&["bench", "--only", "block_lift_1f", flag, value]);
         assert!(err.contains(&format!("{flag} {value} is invalid")) && err.contains(expected), "{err}");
