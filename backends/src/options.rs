@@ -248,6 +248,9 @@ pub struct SolveOptions {
     /// Called as the solve proceeds.
     pub progress: Option<ProgressCallback>,
     /// A starting point: one value per model variable (the first `model_columns` columns).
+    /// `bnb` fixes the model's columns at it and completes the generated ones; when that box is
+    /// infeasible (a point that meets equality rows only to the tolerance), it fixes the start's
+    /// integer values alone and solves for the rest.
     pub start: Option<Vec<f64>>,
     /// Feasibility tolerance on rows and bounds.
     pub feasibility_tol: f64,

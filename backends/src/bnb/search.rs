@@ -386,23 +386,32 @@ impl<'a> Search<'a> {
                 }
             }
         } else if start.len() == model_columns && model_columns < p.n {
-            // generated columns are unknown: fix the model's columns and complete the rest
-            let mut lb = self.root_lb.clone();
-            let mut ub = self.root_ub.clone();
-            let mut ok = true;
-            for j in 0..model_columns {
-                let v = if p.integer[j] { start[j].round() } else { start[j] };
-                if !v.is_finite() || v < lb[j] - self.tol.feas || v > ub[j] + self.tol.feas {
-                    ok = false;
+            // generated columns are unknown: fix the model's columns and complete the rest. A
+            // start feasible only to the tolerance (equality rows met to 1e-9, say) can make that
+            // box infeasible once every column is fixed: then its integer columns alone are
+            // fixed and the continuous ones solved for, which gives a point at least as good for
+            // the same assignment.
+            let mut found = None;
+            let mut integers_only = false;
+            for fix_continuous in [true, false] {
+                let mut lb = self.root_lb.clone();
+                let mut ub = self.root_ub.clone();
+                let mut ok = true;
+                let mut seeds = Vec::with_capacity(model_columns);
+                for j in (0..model_columns).filter(|&j| fix_continuous || p.integer[j]) {
+                    let v = if p.integer[j] { start[j].round() } else { start[j] };
+                    if !v.is_finite() || v < lb[j] - self.tol.feas || v > ub[j] + self.tol.feas {
+                        ok = false;
+                        break;
+                    }
+                    let v = v.max(lb[j]).min(ub[j]);
+                    lb[j] = v;
+                    ub[j] = v;
+                    seeds.push(j);
+                }
+                if !ok {
                     break;
                 }
-                let v = v.max(lb[j]).min(ub[j]);
-                lb[j] = v;
-                ub[j] = v;
-            }
-            let seeds: Vec<usize> = (0..model_columns).collect();
-            let mut found = None;
-            if ok {
                 let sh = shared!(self);
                 let worker = &mut self.workers[0];
                 if let super::evaluate::BoxResult::Bounded { x, usable: true, .. } =
@@ -416,12 +425,20 @@ impl<'a> Search<'a> {
                         }),
                     };
                 }
+                if found.is_some() {
+                    integers_only = !fix_continuous;
+                    break;
+                }
             }
             match found {
                 Some(c) => {
                     let v = self.sign * c.value;
                     self.offer(c);
-                    format!("start: completed over the generated columns, objective {v}")
+                    if integers_only {
+                        format!("start: its integer values completed by a solve over the continuous and generated columns (with its continuous values fixed too the box was infeasible), objective {v}")
+                    } else {
+                        format!("start: completed over the generated columns, objective {v}")
+                    }
                 }
                 None => "start: ignored (could not be completed to a feasible point)".to_string(),
             }

@@ -22,6 +22,7 @@ mod relaxation;
 mod render;
 mod scenes;
 mod schema;
+mod start;
 mod symmetry;
 mod torque_hull;
 mod verify;
