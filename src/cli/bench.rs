@@ -2,9 +2,9 @@
 //! [--formulations body,paper] [--symmetry on,off,lex] [--disjunctions bigm,hull] [--print-bounds]
 //! [--reduced-costs on|off] [--strong-branching-candidates N] [--strong-branching-iterations N]
 //! [--adaptive-strong-branching on|off] [--dive-after-level-dive on|off] [--probing on|off]`:
-//! the main job. Solves every scene with every compiled backend, and with the race of them
-//! when there are two (`bnb`, with its default threads, is `mico solve`'s default backend) (and every listed formulation,
-//! symmetry choice and disjunction lowering), then prints one table; with `--print-bounds`, each
+//! the main job. Solves every scene with every compiled backend (`bnb`, with its default
+//! threads, is `mico solve`'s default), and with the race of them when there are two, for every
+//! listed formulation, symmetry choice and disjunction lowering; then prints one table; with `--print-bounds`, each
 //! scene and formulation's derived big-Ms and McCormick ranges first.
 //!
 //! Each combination runs `--repeat` times when its first run decided (a run stopped by the time

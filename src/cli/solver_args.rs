@@ -242,9 +242,10 @@ pub fn default_mps_backend() -> BackendKind {
 }
 
 /// The backend `mico solve` runs on a scene without `--backend`: `bnb` when it is compiled, else
-/// the one compiled backend. On the paper's problem set `bnb` with its default threads decides
-/// every scene sooner than the race and than HiGHS (BENCHMARKS.md, "The default backend of a
-/// scene"), and it solves the true MIQP rather than a linearised cost.
+/// the one compiled backend. On the paper's problem set `bnb` with its default threads decided
+/// the T = 10 scenes sooner than the race and the T = 5 scenes within noise of it
+/// (BENCHMARKS.md, "The default backend of a scene"), and it solves the true MIQP rather than a
+/// linearised cost.
 pub fn default_scene_backend() -> BackendKind {
     if BackendKind::Bnb.is_compiled() {
         BackendKind::Bnb

@@ -391,8 +391,8 @@ impl<'a> Search<'a> {
             // box infeasible once every column is fixed: then its integer columns alone are
             // fixed and the continuous ones solved for, which gives a point at least as good for
             // the same assignment.
+            // the point, and whether only its integer values were kept
             let mut found = None;
-            let mut integers_only = false;
             for fix_continuous in [true, false] {
                 let mut lb = self.root_lb.clone();
                 let mut ub = self.root_ub.clone();
@@ -417,25 +417,25 @@ impl<'a> Search<'a> {
                 if let super::evaluate::BoxResult::Bounded { x, usable: true, .. } =
                     worker.propagate_and_solve(p, &mut lb, &mut ub, Some(&seeds))?
                 {
-                    found = match worker.complete_point(&sh, &x, "start")? {
+                    let point = match worker.complete_point(&sh, &x, "start")? {
                         Some(c) => Some(c),
                         None => worker.dive(&sh, &lb, &ub, &x, f64::INFINITY)?.map(|mut c| {
                             c.source = "start";
                             c
                         }),
                     };
-                }
-                if found.is_some() {
-                    integers_only = !fix_continuous;
-                    break;
+                    if let Some(c) = point {
+                        found = Some((c, !fix_continuous));
+                        break;
+                    }
                 }
             }
             match found {
-                Some(c) => {
+                Some((c, integers_only)) => {
                     let v = self.sign * c.value;
                     self.offer(c);
                     if integers_only {
-                        format!("start: its integer values completed by a solve over the continuous and generated columns (with its continuous values fixed too the box was infeasible), objective {v}")
+                        format!("start: its integer values completed by a solve over the continuous and generated columns (fixing its continuous values too left the box infeasible), objective {v}")
                     } else {
                         format!("start: completed over the generated columns, objective {v}")
                     }
