@@ -108,6 +108,23 @@ fn usable(scene: &Scene, t: usize, start: Vec2, edge: Vec2, range: (f64, f64)) -
     out
 }
 
+/// Which of the scene's regions (in order) hold, inside the workspace, some point of object
+/// facet `f` with parameter in `range` when the object is at step `t`'s pose — the regions a
+/// finger on that part of the facet can be in at step `t` (CT7), widened by [`REACH_TOL`].
+pub fn facet_regions(scene: &Scene, t: usize, f: usize, range: (f64, f64)) -> Vec<bool> {
+    let pose = scene.trajectory().poses()[t];
+    let ws = workspace_planes(scene.fingers().workspace);
+    let facet = scene.world_facet(t, f);
+    scene
+        .regions()
+        .iter()
+        .map(|r| {
+            let planes: Vec<HalfPlane> = r.world_half_planes(pose).into_iter().chain(ws).collect();
+            segment_interval(facet.start, facet.end - facet.start, &planes, range, REACH_TOL).is_some()
+        })
+        .collect()
+}
+
 /// The intersection of two sorted unions of intervals.
 fn intersect(a: &[(f64, f64)], b: &[(f64, f64)]) -> Vec<(f64, f64)> {
     let mut out = Vec::new();

@@ -316,7 +316,7 @@ pub fn run(a: Args) -> CliResult {
     let m = &a.model;
     let on_off = |b: bool| if b { "on" } else { "off" };
     println!(
-        "model: mccormick {}, pieces {}, cost {}, priorities {}, force hull {}, force cost {}, reach {}, torque hull {}",
+        "model: mccormick {}, pieces {}, cost {}, priorities {}, force hull {}, force cost {}, reach {}, torque hull {}, region cuts {}, transition cuts {}",
         format!("{:?}", m.mccormick).to_lowercase(),
         m.pieces.map_or_else(|| "from the scene".to_string(), |p| p.to_string()),
         m.cost,
@@ -324,7 +324,9 @@ pub fn run(a: Args) -> CliResult {
         on_off(m.force_hull),
         m.force_cost,
         on_off(m.reach),
-        on_off(m.torque_hull)
+        on_off(m.torque_hull),
+        on_off(m.region_cuts),
+        on_off(m.transition_cuts)
     );
     println!("{}", a.bnb.describe(PlanOptions::default().solve.bnb));
     let threads = match a.threads {

@@ -66,6 +66,17 @@ pub struct ModelArgs {
     /// physics. Ignored with `--formulation paper`.
     #[arg(long, default_value = "off", value_parser = parse_on_off, action = clap::ArgAction::Set)]
     pub torque_hull: bool,
+    /// Region cuts: a finger's facet binary at most the sum of the free-space regions that hold
+    /// the facet's contact range at that step and, sticking, one step later (`on`), or not
+    /// written (`off`). Implied by CT3, CT5 and CT7 at every integer point: the same optima, a
+    /// tighter relaxation.
+    #[arg(long, default_value = "on", value_parser = parse_on_off, action = clap::ArgAction::Set)]
+    pub region_cuts: bool,
+    /// Transition cuts: a finger on a facet at one step is on no facet apart from it one step
+    /// later (`on`), or not written (`off`). Implied by CT5 at every integer point: the same
+    /// optima, a tighter relaxation.
+    #[arg(long, default_value = "off", value_parser = parse_on_off, action = clap::ArgAction::Set)]
+    pub transition_cuts: bool,
 }
 
 /// `--print-bounds`' text for a prepared model (`solve` and `bench`): the lowering's big-M and
@@ -153,6 +164,8 @@ impl ModelArgs {
             force_cost: self.force_cost,
             reach_bounds: self.reach,
             torque_hull: self.torque_hull,
+            region_cuts: self.region_cuts,
+            transition_cuts: self.transition_cuts,
             disjunctions: DisjunctionLowering::default(),
             ..FormulationOptions::default()
         }

@@ -228,7 +228,8 @@ fn bench_prints_the_bounds_of_each_scene_and_formulation() {
     // the model's settings head the comparison
     assert!(
         stdout.contains(
-            "cost force,acceleration,margin, priorities on, force hull on, force cost auto, reach on, torque hull off"
+            "cost force,acceleration,margin, priorities on, force hull on, force cost auto, reach on, torque hull off, \
+             region cuts on, transition cuts off"
         ),
         "{stdout}"
     );
@@ -479,8 +480,15 @@ fn the_root_dive_runs_after_a_level_dive_point_only_when_asked() {
 /// The `relaxations:` and `strong branching stopped` notes of `mico solve --backend bnb
 /// --verbose` on a scene with these extra flags: (strong-branching solves, capped ones, the
 /// stop note).
+/// The model the `bnb` flags' tests solve: the default one without the region cuts, whose
+/// trees these tests were written for (with the cuts the 2-finger pivots and the slide close in
+/// a node or two, too few for strong branching, the parent's bound or the implied-bound cuts to
+/// show; the cuts themselves are tested in `contact_tests/implied_cuts.rs`).
+const BNB_FLAG_MODEL: &[&str] = &["--region-cuts", "off"];
+
 fn strong_branching_notes(scene: &str, flags: &[&str]) -> (u64, u64, Option<String>) {
     let mut args = vec!["solve", scene, "--backend", "bnb", "--time-limit", "60", "--verbose"];
+    args.extend_from_slice(BNB_FLAG_MODEL);
     args.extend_from_slice(flags);
     let o = mico(&args);
     let stdout = String::from_utf8_lossy(&o.stdout).into_owned();
@@ -628,6 +636,7 @@ fn tightening_before_a_plain_solve_narrows_the_factors_and_keeps_a_relaxation() 
 /// nodes (the solve must succeed and be optimal).
 fn solve_bnb_verbose(scene: &str, extra: &[&str]) -> (String, f64, u64) {
     let mut args = vec!["solve", scene, "--backend", "bnb", "--time-limit", "60", "--verbose"];
+    args.extend_from_slice(BNB_FLAG_MODEL);
     args.extend_from_slice(extra);
     let o = mico(&args);
     let stdout = String::from_utf8_lossy(&o.stdout).into_owned();

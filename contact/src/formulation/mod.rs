@@ -17,6 +17,7 @@ pub mod cost;
 pub mod dynamics;
 pub mod environment;
 pub mod extract;
+pub mod implied_cuts;
 pub mod priorities;
 pub mod regions;
 pub mod sticking;
@@ -194,6 +195,14 @@ pub struct FormulationOptions {
     /// the finger's total product alone, at fractional and at integer points: not an exact
     /// reformulation, so its optimum can be higher. Ignored by the paper's form.
     pub torque_hull: bool,
+    /// Forbid a finger in contact with one facet at a step to be on a facet apart from it one
+    /// step later ([`implied_cuts`]' transition cuts, implied by CT5). Valid at every integer
+    /// point, so it changes no optimum; a tighter relaxation.
+    pub transition_cuts: bool,
+    /// Tie a finger's facet binary to the free-space regions that hold the facet's contact
+    /// range at that step and, sticking, one step later ([`implied_cuts`]' region cuts, implied
+    /// by CT3, CT5 and CT7). Valid at every integer point; a tighter relaxation.
+    pub region_cuts: bool,
 }
 
 impl FormulationOptions {
@@ -228,6 +237,12 @@ impl Default for FormulationOptions {
             // the 2-finger scenes that branch; HiGHS, which wins most races, is 16–90% slower on
             // the 2-finger pivots, the rotation and the transverse wall.
             torque_hull: false,
+            // Measured (BENCHMARKS.md, "Cuts implied by CT3, CT5 and CT7"): the region cuts cut
+            // bnb's nodes on the T = 10 wall scenes 874 -> 262 and 521 -> 325, and on every
+            // 2-finger T = 5 scene that branches; the transition cuts alone do about as well on
+            // the sagittal wall, worse on the rest, and nothing on top of the region cuts.
+            transition_cuts: false,
+            region_cuts: true,
         }
     }
 }
@@ -276,6 +291,12 @@ pub fn formulate(scene: &Scene, options: &FormulationOptions) -> Result<ContactM
     let mut h = variables::create(&mut model, scene, options, reach.as_ref())?;
     assignment::add(&mut model, scene, &h, options.disjunctions, options.force_hull)?;
     sticking::add(&mut model, scene, &h)?;
+    if options.transition_cuts {
+        implied_cuts::add_transition_cuts(&mut model, scene, &h)?;
+    }
+    if options.region_cuts {
+        implied_cuts::add_region_cuts(&mut model, scene, &h)?;
+    }
     environment::add(&mut model, scene, &h)?;
     regions::add(&mut model, scene, &h, options.disjunctions)?;
     torque::add(&mut model, scene, &mut h, options, pieces)?;

@@ -7,7 +7,6 @@ use crate::common::load;
 use mico_backends::{BackendKind, SolveOptions, Status as BackendStatus};
 use mico_contact::formulation::{formulate, FormulationOptions};
 use mico_contact::planner::{plan, Plan, PlanOptions};
-use mico_contact::solution::Status;
 use mico_dsl::standard_form::ColumnOrigin;
 use mico_dsl::{lower, DisjunctionLowering, LowerOptions, StandardForm};
 use std::time::Duration;
@@ -38,18 +37,9 @@ fn both_lowerings_give_the_same_verdict_and_optimum() {
             let h = solve(name, backend, DisjunctionLowering::Hull);
             let (bs, hs) = (&b.solution, &h.solution);
             eprintln!("{name} {backend}: bigm {}; hull {}", crate::common::brief(bs), crate::common::brief(hs));
-            if !(bs.status.decided() && hs.status.decided()) {
-                continue; // a limit on a shared machine: nothing to compare
+            if crate::common::same_outcome(&format!("{name} on {backend}, bigm vs hull"), bs, hs) {
+                compared += 1;
             }
-            assert_eq!(bs.status, hs.status, "{name} on {backend}: bigm {:?} vs hull {:?}", bs.status, hs.status);
-            if bs.status == Status::Optimal {
-                let (ob, oh) = (bs.objective.unwrap(), hs.objective.unwrap());
-                assert!(
-                    (ob - oh).abs() <= 1e-6 * ob.abs().max(1.0),
-                    "{name} on {backend}: bigm optimum {ob} vs hull {oh}"
-                );
-            }
-            compared += 1;
         }
     }
     // not vacuous: most pairs decide (they take 0.01–8 s in a debug build; a loaded machine may

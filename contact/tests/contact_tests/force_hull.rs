@@ -56,20 +56,9 @@ fn every_form_gives_the_same_verdict_and_optimum() {
             for (p, (h, c)) in plans.iter().zip(&forms) {
                 eprintln!("{name} {backend} hull {h} cost {c}: {}", common::brief(&p.solution));
             }
-            let a = &plans[0].solution;
-            for b in plans[1..].iter().map(|p| &p.solution) {
-                if !(a.status.decided() && b.status.decided()) {
-                    continue; // a limit on a loaded machine: nothing to compare
-                }
-                assert_eq!(a.status, b.status, "{name} on {backend}");
-                if a.status == Status::Optimal {
-                    let (x, y) = (a.objective.unwrap(), b.objective.unwrap());
-                    assert!(
-                        (x - y).abs() <= relative_tol(x),
-                        "{name} on {backend}: hull and cost per facet {x} vs {y}"
-                    );
-                }
-                compared += 1;
+            for (b, (h, c)) in plans[1..].iter().zip(&forms[1..]) {
+                let what = format!("{name} on {backend}, hull and cost per facet against hull {h} cost {c}");
+                compared += usize::from(common::same_outcome(&what, &plans[0].solution, &b.solution));
             }
         }
     }

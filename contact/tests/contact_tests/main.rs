@@ -11,6 +11,7 @@ mod exact_mode;
 mod exact_plans;
 mod force_hull;
 mod formulation_lowers;
+mod implied_cuts;
 mod level_dive;
 mod plan_problem_set;
 mod priorities;

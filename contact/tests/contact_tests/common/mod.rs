@@ -63,6 +63,21 @@ pub fn relaxation_value(mut form: StandardForm, fix: Option<&[(String, f64)]>) -
     }
 }
 
+/// Two solves of the same scene by exact reformulations of each other: `false` when either
+/// stopped at a limit (nothing to compare), else asserts the same verdict and, when optimal,
+/// optima within 1e-6 (relative), and returns `true`. `what` names the pair in a failure.
+pub fn same_outcome(what: &str, a: &Solution, b: &Solution) -> bool {
+    if !(a.status.decided() && b.status.decided()) {
+        return false; // a limit on a loaded machine
+    }
+    assert_eq!(a.status, b.status, "{what}: {:?} vs {:?}", a.status, b.status);
+    if a.status == Status::Optimal {
+        let (x, y) = (a.objective.unwrap_or(f64::NAN), b.objective.unwrap_or(f64::NAN));
+        assert!((x - y).abs() <= 1e-6 * x.abs().max(1.0), "{what}: optimum {x} vs {y}");
+    }
+    true
+}
+
 /// One line for a test's log: status, objective, time and nodes of a solution.
 pub fn brief(s: &Solution) -> String {
     format!("{} {:?} {:.3}s {} nodes", s.status.as_str(), s.objective, s.solve_seconds, s.nodes.unwrap_or(0))
