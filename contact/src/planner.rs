@@ -23,7 +23,7 @@ use thiserror::Error;
 /// Options of [`plan`].
 #[derive(Clone, Debug)]
 pub struct PlanOptions {
-    /// Which backend solves the model.
+    /// Which backend solves the model (default: `bnb` when it is compiled, else the compiled one).
     pub backend: BackendKind,
     /// Solver options (limits, gaps, threads). The default carries the planner's own `bnb`
     /// settings ([`planner_bnb_settings`]): to change one field, start from
@@ -41,7 +41,13 @@ pub struct PlanOptions {
 impl Default for PlanOptions {
     fn default() -> Self {
         PlanOptions {
-            backend: BackendKind::compiled().first().copied().unwrap_or(BackendKind::Bnb),
+            // `bnb` when compiled, as `mico solve`: on the problem set it decides every scene
+            // sooner than HiGHS (BENCHMARKS.md, "Cuts implied by CT3, CT5 and CT7")
+            backend: if BackendKind::Bnb.is_compiled() {
+                BackendKind::Bnb
+            } else {
+                BackendKind::compiled().first().copied().unwrap_or(BackendKind::Bnb)
+            },
             solve: SolveOptions { bnb: planner_bnb_settings(), ..SolveOptions::default() },
             formulation: FormulationOptions::default(),
             lower: LowerOptions::default(),
