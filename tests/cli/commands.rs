@@ -543,18 +543,21 @@ fn strong_branching_candidates_default_to_none_on_a_scene_and_stop_adaptively() 
     if !mico::backends::BackendKind::Bnb.is_compiled() {
         return;
     }
-    let scene = root().join("contact/scenes/block_slide_1f.toml").display().to_string();
+    let scene = root().join("contact/scenes/tool_slide_1f.toml").display().to_string();
     let (strong, _, stop) = strong_branching_notes(&scene, &[]);
     assert_eq!((strong, stop), (0, None), "the planner's default has no strong branching");
-    // capped at 3 iterations, none of this scene's children bound anything above their node;
-    // without root probing, whose 3-node tree ends before the stop would matter
+    // capped at 3 iterations, most of this scene's children bound nothing above their node (18
+    // of the first 20 in a release build); without root probing, whose smaller tree ends
+    // before the stop would matter
     let sb = ["--strong-branching-candidates", "8", "--strong-branching-iterations", "3", "--probing", "off"];
     let (strong_on, _, stop) = strong_branching_notes(&scene, &sb);
     assert!(strong_on > 0, "8 candidates strong-branch");
     let stop = stop.expect("strong branching stops");
-    // "after N node(s): U of its S children had stopped ..."
+    // "after N node(s): U of its S children had stopped ...", stopped by the documented rule
+    // (`BnbSettings::adaptive_strong_branching`: at least 16 such children, more than half)
     let counts: Vec<u64> = stop.split([' ', ':']).filter_map(|w| w.parse().ok()).collect();
-    assert!(stop.starts_with("after ") && counts.len() == 3 && counts[1] == counts[2], "{stop}");
+    assert!(stop.starts_with("after ") && counts.len() == 3, "{stop}");
+    assert!(counts[1] >= 16 && 2 * counts[1] > counts[2] && counts[1] <= counts[2], "{stop}");
     let off = [&sb[..], &["--adaptive-strong-branching", "off"]].concat();
     let (strong_off, _, stop_off) = strong_branching_notes(&scene, &off);
     assert!(stop_off.is_none() && strong_off > strong_on, "without the stop: {strong_off} against {strong_on}");
@@ -838,9 +841,10 @@ fn parent_dual_bounds_are_on_by_default_and_keep_the_optimum() {
     if !mico::backends::BackendKind::Bnb.is_compiled() {
         return;
     }
-    // the 2-finger block pivot: 7 of its 43 nodes close by their parent's bound in a release
-    // build (BENCHMARKS.md, "The parent's dual bound")
-    fires_by_default_only("block_pivot_2f", "parent-dual-bounds", "parent dual bounds: ");
+    // the 3-finger block pivot: 12 of its 381 nodes close by their parent's bound in a release
+    // build (the T = 5 scenes' trees, of 1 to 5 nodes with the facet priorities by step, leave
+    // at most one; BENCHMARKS.md, "The parent's dual bound")
+    fires_by_default_only("fingers/block_pivot_3f", "parent-dual-bounds", "parent dual bounds: ");
     check_bench_flag("parent-dual-bounds", "off", "parent dual bounds");
 }
 

@@ -1,6 +1,7 @@
 //! `bnb`'s level dive (`BnbSettings::level_dive`) on the planner: the 2-finger block lift's root
 //! relaxation splits each finger evenly between two facets at every step; the level dive settles
-//! the facets, then the regions, then the McCormick cells, one relaxation per level, and finds
+//! the facets (step by step), then the regions, then the McCormick cells, one relaxation per
+//! priority level, and finds
 //! the optimum at the root with far fewer relaxations than the fractional dive. The optimum is
 //! HiGHS's (an independent solver on the MILP with the cost's outer approximation), with the
 //! heuristic on or off, and the plan passes the physics verifier. The last-level dive
@@ -33,6 +34,16 @@ fn solves(r: &SolveReport) -> u64 {
         .unwrap_or_else(|| panic!("no relaxation count in {:?}", r.notes))
 }
 
+/// The distinct branching priorities of a scene's integer columns (the level dive's levels).
+fn priority_levels(name: &str) -> u64 {
+    let form = crate::common::lowered(name, &mico_contact::formulation::FormulationOptions::default());
+    let mut levels: Vec<i32> =
+        form.columns.iter().zip(&form.priorities).filter(|(c, _)| c.integer).map(|(_, &p)| p).collect();
+    levels.sort_unstable();
+    levels.dedup();
+    levels.len() as u64
+}
+
 fn found_by(r: &SolveReport, heuristic: &str) -> bool {
     r.notes.iter().any(|n| n.starts_with("incumbents found by:") && n.contains(heuristic))
 }
@@ -53,8 +64,10 @@ fn the_level_dive_decides_the_two_finger_lift_at_the_root() {
     assert_eq!(on.report.nodes, 1, "{:?}", on.report.notes);
     let (s_on, s_off) = (solves(&on.report), solves(&off.report));
     eprintln!("Clarabel solves: level dive {s_on}, without {s_off}");
-    // root, one relaxation per level (facets, regions, cells) and the fixed-integer QP
-    assert!(s_on <= 6 && s_on < s_off, "level dive {s_on} solves, without {s_off}");
+    // root, one relaxation per priority level (the facets of each step, the regions, the
+    // cells) and the fixed-integer QP
+    let levels = priority_levels("block_lift_2f");
+    assert!(s_on <= levels + 2 && s_on < s_off, "level dive {s_on} solves ({levels} levels), without {s_off}");
     let (a, b) = (on.solution.objective.unwrap(), off.solution.objective.unwrap());
     assert!((a - b).abs() <= 1e-6 * a.abs().max(1.0), "with {a}, without {b}");
     if BackendKind::Highs.is_compiled() {

@@ -1,5 +1,6 @@
-//! Branching priorities of the contact model: facet binaries above region binaries above
-//! McCormick cell binaries in the standard form, and `bnb` reaches the same optimum with them.
+//! Branching priorities of the contact model: facet binaries (earlier steps first) above region
+//! binaries above McCormick cell binaries in the standard form, and `bnb` reaches the same
+//! optimum with them.
 
 use crate::common::load;
 use mico_backends::{BackendKind, SolveOptions};
@@ -34,7 +35,10 @@ fn priorities_reach_the_right_columns() {
                 cells += 1;
             }
             _ if c.name.starts_with("T[") => {
-                assert_eq!(p, priorities::FACET, "{}", c.name);
+                // `T[c][t][f]`: earlier steps first, the last at FACET
+                let t: usize = c.name.split(['[', ']']).nth(3).and_then(|s| s.parse().ok()).expect("T[c][t][f]");
+                assert_eq!(p, priorities::facet_priority(t, scene.steps()), "{}", c.name);
+                assert_eq!(p, priorities::FACET + (scene.steps() - 1 - t) as i32, "{}", c.name);
                 facets += 1;
             }
             _ if c.name.starts_with("R[") => {
