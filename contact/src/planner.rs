@@ -23,7 +23,7 @@ use thiserror::Error;
 /// Options of [`plan`].
 #[derive(Clone, Debug)]
 pub struct PlanOptions {
-    /// Which backend solves the model (default: `bnb` when it is compiled, else the compiled one).
+    /// Which backend solves the model (default: [`default_backend`]).
     pub backend: BackendKind,
     /// Solver options (limits, gaps, threads). The default carries the planner's own `bnb`
     /// settings ([`planner_bnb_settings`]): to change one field, start from
@@ -38,16 +38,23 @@ pub struct PlanOptions {
     pub tolerances: Tolerances,
 }
 
+/// The backend a scene is planned on by default, here and by `mico solve`: `bnb` when it is
+/// compiled, else the one compiled backend. On the paper's problem set `bnb` (it solves the true
+/// MIQP, not a linearised cost) decides every scene sooner than HiGHS and, with its default
+/// threads, the T = 10 scenes sooner than the race (BENCHMARKS.md, "The default backend of a
+/// scene" and "Cuts implied by CT3, CT5 and CT7").
+pub fn default_backend() -> BackendKind {
+    if BackendKind::Bnb.is_compiled() {
+        BackendKind::Bnb
+    } else {
+        BackendKind::compiled().first().copied().unwrap_or(BackendKind::Bnb)
+    }
+}
+
 impl Default for PlanOptions {
     fn default() -> Self {
         PlanOptions {
-            // `bnb` when compiled, as `mico solve`: on the problem set it decides every scene
-            // sooner than HiGHS (BENCHMARKS.md, "Cuts implied by CT3, CT5 and CT7")
-            backend: if BackendKind::Bnb.is_compiled() {
-                BackendKind::Bnb
-            } else {
-                BackendKind::compiled().first().copied().unwrap_or(BackendKind::Bnb)
-            },
+            backend: default_backend(),
             solve: SolveOptions { bnb: planner_bnb_settings(), ..SolveOptions::default() },
             formulation: FormulationOptions::default(),
             lower: LowerOptions::default(),

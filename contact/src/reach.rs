@@ -88,21 +88,29 @@ fn segment_interval(
     Some((lo, hi))
 }
 
-/// The union of the per-region intervals of a segment (regions with the workspace), sorted.
-fn usable(scene: &Scene, t: usize, start: Vec2, edge: Vec2, range: (f64, f64)) -> Vec<(f64, f64)> {
+/// Per scene region (in order), the parameters `s ∈ range` of the segment `start + s·edge` that
+/// lie in the region and the workspace at step `t`'s pose, widened by [`REACH_TOL`] (`None`
+/// where none do).
+fn region_intervals(scene: &Scene, t: usize, start: Vec2, edge: Vec2, range: (f64, f64)) -> Vec<Option<(f64, f64)>> {
     let pose = scene.trajectory().poses()[t];
     let ws = workspace_planes(scene.fingers().workspace);
+    scene
+        .regions()
+        .iter()
+        .map(|r| {
+            let planes: Vec<HalfPlane> = r.world_half_planes(pose).into_iter().chain(ws).collect();
+            segment_interval(start, edge, &planes, range, REACH_TOL)
+        })
+        .collect()
+}
+
+/// The union of the per-region intervals of a segment (regions with the workspace), sorted.
+fn usable(scene: &Scene, t: usize, start: Vec2, edge: Vec2, range: (f64, f64)) -> Vec<(f64, f64)> {
     let mut out: Vec<(f64, f64)> = if scene.regions().is_empty() {
+        let ws = workspace_planes(scene.fingers().workspace);
         segment_interval(start, edge, &ws, range, REACH_TOL).into_iter().collect()
     } else {
-        scene
-            .regions()
-            .iter()
-            .filter_map(|r| {
-                let planes: Vec<HalfPlane> = r.world_half_planes(pose).into_iter().chain(ws).collect();
-                segment_interval(start, edge, &planes, range, REACH_TOL)
-            })
-            .collect()
+        region_intervals(scene, t, start, edge, range).into_iter().flatten().collect()
     };
     out.sort_by(|a, b| a.0.total_cmp(&b.0));
     out
@@ -112,17 +120,8 @@ fn usable(scene: &Scene, t: usize, start: Vec2, edge: Vec2, range: (f64, f64)) -
 /// facet `f` with parameter in `range` when the object is at step `t`'s pose — the regions a
 /// finger on that part of the facet can be in at step `t` (CT7), widened by [`REACH_TOL`].
 pub fn facet_regions(scene: &Scene, t: usize, f: usize, range: (f64, f64)) -> Vec<bool> {
-    let pose = scene.trajectory().poses()[t];
-    let ws = workspace_planes(scene.fingers().workspace);
     let facet = scene.world_facet(t, f);
-    scene
-        .regions()
-        .iter()
-        .map(|r| {
-            let planes: Vec<HalfPlane> = r.world_half_planes(pose).into_iter().chain(ws).collect();
-            segment_interval(facet.start, facet.end - facet.start, &planes, range, REACH_TOL).is_some()
-        })
-        .collect()
+    region_intervals(scene, t, facet.start, facet.end - facet.start, range).iter().map(Option::is_some).collect()
 }
 
 /// The intersection of two sorted unions of intervals.

@@ -3,7 +3,7 @@
 //! [--symmetry on|off|lex] [--priorities on|off] [--force-hull on|off] [--torque-hull on|off]
 //! [--disjunctions bigm|hull] [--print-bounds]`
 
-use super::solver_args::{check_output_path, default_scene_backend, print_notes, print_race_lines, SolverArgs};
+use super::solver_args::{check_output_path, print_notes, print_race_lines, SolverArgs};
 use super::CliResult;
 use mico::contact::exact::{plan_exact, ExactOptions};
 use mico::contact::formulation::{
@@ -283,7 +283,7 @@ fn create(path: &Path) -> Result<BufWriter<File>, String> {
 }
 
 pub fn run(a: Args) -> CliResult {
-    let backend = a.solver.backend(default_scene_backend())?;
+    let backend = a.solver.backend(mico::contact::planner::default_backend())?;
     let solve = a.solver.options(PlanOptions::default().solve, backend)?;
     check_outputs(&a)?;
     let defaults = ExactOptions::default();

@@ -241,19 +241,6 @@ pub fn default_mps_backend() -> BackendKind {
     }
 }
 
-/// The backend `mico solve` runs on a scene without `--backend`: `bnb` when it is compiled, else
-/// the one compiled backend. On the paper's problem set `bnb` with its default threads decided
-/// the T = 10 scenes sooner than the race and the T = 5 scenes within noise of it
-/// (BENCHMARKS.md, "The default backend of a scene"), and it solves the true MIQP rather than a
-/// linearised cost.
-pub fn default_scene_backend() -> BackendKind {
-    if BackendKind::Bnb.is_compiled() {
-        BackendKind::Bnb
-    } else {
-        default_mps_backend()
-    }
-}
-
 /// The threads a solve on `backend` runs with without `--threads`: for `bnb`, the machine's cores
 /// up to 2 (its parallel node evaluation was measured on two; more are untested, pass
 /// `--threads` for them); 1 for HiGHS and for each entrant of a race, which already gives each

@@ -29,9 +29,9 @@
 //! for two steps as it moves; BENCHMARKS.md has the figures.
 
 use super::variables::Handles;
+use crate::geometry::{distance_to_segment, Vec2};
 use crate::reach::facet_regions;
 use crate::scene::{Facet, Scene};
-use crate::Vec2;
 use mico_dsl::{LinExpr, Model, ModelError};
 use mico_macros::constraint;
 
@@ -83,8 +83,11 @@ pub fn add_region_cuts(m: &mut Model, scene: &Scene, h: &Handles) -> Result<usiz
                 }
                 for (step, name) in at {
                     let regions = &h.fingers[step][c].regions;
+                    if regions.is_empty() {
+                        continue;
+                    }
                     let holds = facet_regions(scene, step, v.facet, v.s_range);
-                    if regions.is_empty() || holds.iter().all(|&k| k) {
+                    if holds.iter().all(|&k| k) {
                         continue;
                     }
                     let allowed: LinExpr = regions.iter().zip(&holds).filter(|(_, &k)| k).map(|(&r, _)| r).sum();
@@ -104,17 +107,19 @@ fn contact_range(facet: &Facet, (lo, hi): (f64, f64)) -> (Vec2, Vec2) {
 
 /// The distance between two segments (0 when they cross).
 fn segment_distance((a, b): (Vec2, Vec2), (c, d): (Vec2, Vec2)) -> f64 {
-    let cross = |o: Vec2, p: Vec2, q: Vec2| (p.x - o.x) * (q.y - o.y) - (p.y - o.y) * (q.x - o.x);
-    let (d1, d2) = (cross(a, b, c), cross(a, b, d));
-    let (d3, d4) = (cross(c, d, a), cross(c, d, b));
-    if d1 * d2 < 0.0 && d3 * d4 < 0.0 {
+    // each segment's ends strictly on both sides of the other's line
+    let side = |o: Vec2, p: Vec2, q: Vec2| (p - o).cross(q - o);
+    if side(a, b, c) * side(a, b, d) < 0.0 && side(c, d, a) * side(c, d, b) < 0.0 {
         return 0.0;
     }
-    let to = |p: Vec2, (s, e): (Vec2, Vec2)| {
-        let f = Facet { index: 0, start: s, end: e, mu: 0.0 };
-        f.distance(p)
-    };
-    to(a, (c, d)).min(to(b, (c, d))).min(to(c, (a, b))).min(to(d, (a, b)))
+    [
+        distance_to_segment(c, d, a),
+        distance_to_segment(c, d, b),
+        distance_to_segment(a, b, c),
+        distance_to_segment(a, b, d),
+    ]
+    .into_iter()
+    .fold(f64::INFINITY, f64::min)
 }
 
 #[cfg(test)]

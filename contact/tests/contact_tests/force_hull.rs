@@ -49,20 +49,9 @@ fn every_form_gives_the_same_verdict_and_optimum() {
     // the hull with the cost per facet, the paper's rows with the paper's cost, and the hull with
     // the paper's cost
     let forms = [(true, ForceCost::Facet), (false, ForceCost::Total), (true, ForceCost::Total)];
-    let mut compared = 0;
-    for &backend in &BackendKind::compiled() {
-        for name in SCENES {
-            let plans: Vec<Plan> = forms.iter().map(|&(h, c)| solve(name, backend, &options(h, c))).collect();
-            for (p, (h, c)) in plans.iter().zip(&forms) {
-                eprintln!("{name} {backend} hull {h} cost {c}: {}", common::brief(&p.solution));
-            }
-            for (b, (h, c)) in plans[1..].iter().zip(&forms[1..]) {
-                let what = format!("{name} on {backend}, hull and cost per facet against hull {h} cost {c}");
-                compared += usize::from(common::same_outcome(&what, &plans[0].solution, &b.solution));
-            }
-        }
-    }
-    let total = 2 * SCENES.len() * BackendKind::compiled().len();
+    let what = |&(h, c): &(bool, ForceCost)| format!("hull {h} cost {c}");
+    let (compared, total) =
+        common::compare_forms(SCENES, &forms, what, |name, backend, &(h, c)| solve(name, backend, &options(h, c)));
     assert!(compared + 2 >= total, "only {compared} of {total} pairs decided");
 }
 

@@ -75,20 +75,9 @@ fn the_optima_found_without_the_cuts_satisfy_every_cut_row() {
 #[test]
 fn every_combination_gives_the_same_verdict_and_optimum() {
     let forms = [(false, false), (true, false), (false, true), (true, true)];
-    let mut compared = 0;
-    for &backend in &BackendKind::compiled() {
-        for name in SCENES {
-            let plans: Vec<Plan> = forms.iter().map(|&(r, x)| solve(name, backend, &options(r, x))).collect();
-            for (p, (r, x)) in plans.iter().zip(&forms) {
-                eprintln!("{name} {backend} region cuts {r} transition cuts {x}: {}", common::brief(&p.solution));
-            }
-            for (b, (r, x)) in plans[1..].iter().zip(&forms[1..]) {
-                let what = format!("{name} on {backend}, without cuts and with region {r}, transition {x}");
-                compared += usize::from(common::same_outcome(&what, &plans[0].solution, &b.solution));
-            }
-        }
-    }
-    let total = 3 * SCENES.len() * BackendKind::compiled().len();
+    let what = |&(r, x): &(bool, bool)| format!("region cuts {r} transition cuts {x}");
+    let (compared, total) =
+        common::compare_forms(SCENES, &forms, what, |name, backend, &(r, x)| solve(name, backend, &options(r, x)));
     assert!(compared + 3 >= total, "only {compared} of {total} pairs decided");
 }
 

@@ -78,6 +78,32 @@ pub fn same_outcome(what: &str, a: &Solution, b: &Solution) -> bool {
     true
 }
 
+/// Exact reformulations compared scene by scene: every `form` of every scene on every compiled
+/// backend, each pair of the first form with another checked by [`same_outcome`]; returns how
+/// many pairs were decided and how many there were (`what` names a form in the log).
+pub fn compare_forms<F>(
+    scenes: &[&str],
+    forms: &[F],
+    what: impl Fn(&F) -> String,
+    solve: impl Fn(&str, mico_backends::BackendKind, &F) -> mico_contact::planner::Plan,
+) -> (usize, usize) {
+    let mut compared = 0;
+    let backends = mico_backends::BackendKind::compiled();
+    for &backend in &backends {
+        for name in scenes {
+            let plans: Vec<_> = forms.iter().map(|f| solve(name, backend, f)).collect();
+            for (p, f) in plans.iter().zip(forms) {
+                eprintln!("{name} {backend} {}: {}", what(f), brief(&p.solution));
+            }
+            for (p, f) in plans[1..].iter().zip(&forms[1..]) {
+                let pair = format!("{name} on {backend}, {} against {}", what(&forms[0]), what(f));
+                compared += usize::from(same_outcome(&pair, &plans[0].solution, &p.solution));
+            }
+        }
+    }
+    (compared, forms.len().saturating_sub(1) * scenes.len() * backends.len())
+}
+
 /// One line for a test's log: status, objective, time and nodes of a solution.
 pub fn brief(s: &Solution) -> String {
     format!("{} {:?} {:.3}s {} nodes", s.status.as_str(), s.objective, s.solve_seconds, s.nodes.unwrap_or(0))
