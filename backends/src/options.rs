@@ -169,6 +169,25 @@ pub struct BnbSettings {
     /// trees change, and on the planner's 2-finger rotation the last-level dive then misses the
     /// optimum at the root (15 → 23 nodes; BENCHMARKS.md, "Redundant row sides").
     pub drop_redundant_rows: bool,
+    /// Give each node's QP the node's whole propagated box, continuous columns included, not only
+    /// its integer bounds. Propagation and root probing derive every such bound from the rows
+    /// and integrality, so no integer-feasible point of the node is cut off, and the relaxation
+    /// is at least as tight (tighter where probing's bounds, valid only at integer points, bite).
+    /// Off by default in the library, where it was not measured to pay; on in the planner
+    /// (`mico_contact::planner::planner_bnb_settings`), whose T = 10 wall scenes take 349 → 241
+    /// and 170 → 139 nodes with it and the reduction below (BENCHMARKS.md, "Node QPs over the
+    /// propagated box, reduced").
+    pub propagated_qp_box: bool,
+    /// Build each node's QP over its open columns only, the fixed ones substituted, and without
+    /// the inequality sides its box cannot reach (a big-M side whose binary is fixed loose):
+    /// the same relaxation optimum over the box with fewer rows and columns to factor, at the
+    /// price of a solver built per node ([`crate::bnb::RelaxationMode::Reduce`]). On in the
+    /// planner, where it saves 18% of the time of the T = 10 wall scenes' trees. Off by
+    /// default in the library: where the optimum of a node QP is not unique, the interior-point
+    /// point depends on the rows left out (it sits nearer the middle of the optimal face), and
+    /// on a generated 10×5 region instance most-fractional branching then took 277,863 nodes
+    /// instead of 259, SOS1-group branching 3538 instead of 243 (BENCHMARKS.md, same section).
+    pub node_reduction: bool,
     /// Let Clarabel refine each KKT solve of the node QPs iteratively (Clarabel's own default).
     /// Off by default: a node's bound comes from its multipliers by weak duality, with the
     /// residual bounded over the node's box ([`crate::bnb`]), so it does not rest on the
@@ -217,6 +236,8 @@ impl Default for BnbSettings {
             implied_bound_cuts: false,
             mir_cuts: true,
             drop_redundant_rows: false,
+            propagated_qp_box: false,
+            node_reduction: false,
             iterative_refinement: false,
             parent_dual_bounds: true,
         }

@@ -64,7 +64,8 @@ impl Default for PlanOptions {
 }
 
 /// The `bnb` settings the planner uses by default: the library's, without strong branching and
-/// without c-MIR cuts.
+/// without c-MIR cuts, with node QPs over the whole propagated box and reduced to their open
+/// columns and reachable sides.
 ///
 /// A contact model's node relaxation is a conic program of some 500 columns; a strong-branching
 /// child stopped at 8 interior-point iterations mostly bounds nothing above its node (111 of
@@ -78,8 +79,23 @@ impl Default for PlanOptions {
 /// and the heavier node QPs cost more than the nodes saved on the T = 5 scenes (the tool pivot
 /// 0.14–0.16 s → 0.41 s, the 2-finger lift 0.035 → 0.12–0.14 s, medians of 3; BENCHMARKS.md,
 /// "c-MIR cuts in `bnb`"), so the planner leaves them off.
+///
+/// Deep in a contact tree most facet and region binaries are fixed, and with them the forces,
+/// lever arms and big-M rows they switch. The propagated box (`BnbSettings::propagated_qp_box`)
+/// gives the node QPs the bounds root probing derived for the continuous columns, and the
+/// reduction (`BnbSettings::node_reduction`) leaves the fixed columns and the big-M sides they
+/// loosen out of the QP: on the T = 10 wall scenes about 40% of the row sides. Together they take
+/// the transverse wall from 349 to 241 nodes and the sagittal wall from 170 to 139, and 3.74 →
+/// 2.68 s and 2.16 → 1.82 s (medians of 5, interleaved; BENCHMARKS.md, "Node QPs over the
+/// propagated box, reduced").
 pub fn planner_bnb_settings() -> BnbSettings {
-    BnbSettings { strong_branching_candidates: 0, mir_cuts: false, ..BnbSettings::default() }
+    BnbSettings {
+        strong_branching_candidates: 0,
+        mir_cuts: false,
+        propagated_qp_box: true,
+        node_reduction: true,
+        ..BnbSettings::default()
+    }
 }
 
 /// Why planning failed to run (an infeasible scene is a result, not an error).

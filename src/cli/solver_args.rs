@@ -33,7 +33,8 @@ pub struct SolverArgs {
 /// `--reduced-costs`, `--strong-branching-candidates`, `--strong-branching-iterations`,
 /// `--adaptive-strong-branching`, `--dive-after-level-dive`, `--last-level-dive`, `--probing`,
 /// `--coefficient-tightening`, `--implied-bound-cuts`, `--mir-cuts`, `--drop-redundant-rows`,
-/// `--iterative-refinement`, `--parent-dual-bounds`, `--flat-dive-batches`: the `bnb` settings a user can
+/// `--propagated-qp-box`, `--node-reduction`, `--iterative-refinement`, `--parent-dual-bounds`,
+/// `--flat-dive-batches`: the `bnb` settings a user can
 /// change from the command line (shared by `solve`, `mps` and `bench`). A flag left out keeps the default of the context:
 /// the planner's (`PlanOptions::default().solve.bnb`, i.e.
 /// [`mico::contact::planner::planner_bnb_settings`]) for a scene, the library's for an MPS file.
@@ -90,6 +91,16 @@ pub struct BnbArgs {
     /// `off`; the same relaxation optima either way, with fewer rows) [default: off]
     #[arg(long, value_parser = super::solve::parse_on_off, action = clap::ArgAction::Set)]
     pub drop_redundant_rows: Option<bool>,
+    /// `bnb`: give each node's QP the node's whole propagated box, continuous columns included
+    /// (`on` or `off`; with `off` they take the model's bounds; the same optimum either way)
+    /// [default: on]
+    #[arg(long, value_parser = super::solve::parse_on_off, action = clap::ArgAction::Set)]
+    pub propagated_qp_box: Option<bool>,
+    /// `bnb`: build each node's QP over its open columns and the row sides its box can reach,
+    /// a fresh solver per node (`on` or `off`; with `off` one solver per worker is updated in
+    /// place; the same relaxation either way) [default: on]
+    #[arg(long, value_parser = super::solve::parse_on_off, action = clap::ArgAction::Set)]
+    pub node_reduction: Option<bool>,
     /// `bnb`: let Clarabel refine each KKT solve of the node QPs iteratively (`on` or `off`;
     /// the bounds stay valid either way, from the multipliers by weak duality) [default: off]
     #[arg(long, value_parser = super::solve::parse_on_off, action = clap::ArgAction::Set)]
@@ -124,6 +135,8 @@ impl BnbArgs {
             implied_bound_cuts: self.implied_bound_cuts.unwrap_or(defaults.implied_bound_cuts),
             mir_cuts: self.mir_cuts.unwrap_or(defaults.mir_cuts),
             drop_redundant_rows: self.drop_redundant_rows.unwrap_or(defaults.drop_redundant_rows),
+            propagated_qp_box: self.propagated_qp_box.unwrap_or(defaults.propagated_qp_box),
+            node_reduction: self.node_reduction.unwrap_or(defaults.node_reduction),
             iterative_refinement: self.iterative_refinement.unwrap_or(defaults.iterative_refinement),
             parent_dual_bounds: self.parent_dual_bounds.unwrap_or(defaults.parent_dual_bounds),
             ..defaults
@@ -148,12 +161,14 @@ impl BnbArgs {
             )
         };
         format!(
-            "bnb: root probing {}, coefficient tightening {}, implied-bound cuts {}, c-MIR cuts {}, redundant rows dropped {}, Clarabel iterative refinement {}, parent dual bounds {}, reduced-cost tightening {}, {strong}, root dive after a level dive's point {}, last-level dive {}, flat-bound dive batches {}",
+            "bnb: root probing {}, coefficient tightening {}, implied-bound cuts {}, c-MIR cuts {}, redundant rows dropped {}, node QPs over the propagated box {}, node reduction {}, Clarabel iterative refinement {}, parent dual bounds {}, reduced-cost tightening {}, {strong}, root dive after a level dive's point {}, last-level dive {}, flat-bound dive batches {}",
             on_off(s.probing),
             on_off(s.coefficient_tightening),
             on_off(s.implied_bound_cuts),
             on_off(s.mir_cuts),
             on_off(s.drop_redundant_rows),
+            on_off(s.propagated_qp_box),
+            on_off(s.node_reduction),
             on_off(s.iterative_refinement),
             on_off(s.parent_dual_bounds),
             on_off(s.reduced_cost_tightening),

@@ -397,6 +397,34 @@ fn solve_takes_the_torque_hull_and_writes_and_prints_its_rows() {
 }
 
 #[test]
+fn node_qp_flags_reach_bnb_and_its_note_says_what_the_node_qps_were() {
+    if !mico::backends::BackendKind::Bnb.is_compiled() {
+        return;
+    }
+    let scene = root().join("contact/scenes/tool_pivot_1f.toml").display().to_string();
+    let note = |flags: &[&str]| {
+        let mut args = vec!["solve", &scene, "--verbose"];
+        args.extend_from_slice(flags);
+        let o = mico(&args);
+        let stdout = String::from_utf8_lossy(&o.stdout).to_string();
+        assert!(o.status.success() && stdout.contains("status     optimal"), "{flags:?}: {stdout}");
+        stdout.lines().find(|l| l.starts_with("note       node QPs: ")).map(str::to_string)
+    };
+    let both = note(&[]).expect("a node QP note by default");
+    assert!(both.contains("over the propagated box") && both.contains("reduced to their open columns"), "{both}");
+    let reduced = note(&["--propagated-qp-box", "off"]).expect("a node QP note");
+    assert!(
+        !reduced.contains("over the propagated box") && reduced.contains("reduced to their open columns"),
+        "{reduced}"
+    );
+    let boxed = note(&["--node-reduction", "off"]).expect("a node QP note");
+    assert!(boxed.contains("over the propagated box") && !boxed.contains("reduced to"), "{boxed}");
+    assert_eq!(note(&["--node-reduction", "off", "--propagated-qp-box", "off"]), None);
+    let err = fails(&["solve", &scene, "--node-reduction", "maybe"]);
+    assert!(err.contains("--node-reduction") && err.contains("expected `on` or `off`"), "{err}");
+}
+
+#[test]
 fn reduced_costs_flag_reaches_bnb_and_verbose_prints_its_note() {
     if !mico::backends::BackendKind::Bnb.is_compiled() {
         return;
@@ -422,7 +450,7 @@ fn reduced_costs_flag_reaches_bnb_and_verbose_prints_its_note() {
     assert!(
         o.status.success()
             && table.contains(
-                "bnb: root probing on, coefficient tightening on, implied-bound cuts off, c-MIR cuts off, redundant rows dropped off, Clarabel iterative refinement off, parent dual bounds on, reduced-cost tightening off, no strong branching, root dive after a level dive's point off, last-level dive on, flat-bound dive batches on"
+                "bnb: root probing on, coefficient tightening on, implied-bound cuts off, c-MIR cuts off, redundant rows dropped off, node QPs over the propagated box on, node reduction on, Clarabel iterative refinement off, parent dual bounds on, reduced-cost tightening off, no strong branching, root dive after a level dive's point off, last-level dive on, flat-bound dive batches on"
             ),
         "{table}"
     );

@@ -272,6 +272,9 @@ pub(crate) struct Worker {
     pub prop: Propagator,
     /// Counters since the last [`Worker::take_stats`].
     pub stats: EvalStats,
+    /// The QPs take the whole propagated box ([`crate::BnbSettings::propagated_qp_box`]), not
+    /// only its integer bounds.
+    pub propagated_box: bool,
 }
 
 impl Worker {
@@ -289,6 +292,7 @@ impl Worker {
             relax: Relaxation::new(template, &qlb, &qub, stopper),
             prop: Propagator::new(p, feas_tol),
             stats: EvalStats::default(),
+            propagated_box: false,
         }
     }
 
@@ -298,11 +302,15 @@ impl Worker {
     }
 
     /// Solves the relaxation over the (propagated) box `lb ≤ x ≤ ub`: integer columns take the
-    /// box's bounds, continuous columns the model's (the propagated ones are implied), and the
-    /// bound uses the whole propagated box.
+    /// box's bounds, continuous columns the box's too when [`Worker::propagated_box`] is set and
+    /// the model's otherwise, and the bound uses the whole propagated box.
     pub fn solve_box(&mut self, p: &Problem, lb: &[f64], ub: &[f64]) -> Result<BoxResult, String> {
-        let (qlb, qub) = qp_box(p, lb, ub);
-        let sol: QpSolution = self.relax.solve(&qlb, &qub)?;
+        let sol: QpSolution = if self.propagated_box {
+            self.relax.solve(lb, ub)?
+        } else {
+            let (qlb, qub) = qp_box(p, lb, ub);
+            self.relax.solve(&qlb, &qub)?
+        };
         self.stats.iterations += u64::from(sol.iterations);
         self.stats.solves += 1;
         let sides = self.relax.sides();

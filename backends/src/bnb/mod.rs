@@ -196,6 +196,19 @@
 //!   interior-point point on a non-unique optimal face depends on the redundant rows too, so the
 //!   trees change both ways. On the rotation the last-level dive then misses the optimum at the
 //!   root (15 → 23 nodes), so it is off (BENCHMARKS.md, "Redundant row sides").
+//! - **Node QPs over the propagated box, reduced** ([`crate::BnbSettings::propagated_qp_box`],
+//!   [`crate::BnbSettings::node_reduction`]; off in the library, on in the planner). The first
+//!   gives continuous columns the node's propagated bounds, root probing's among them (valid at
+//!   integer points only, so a tighter relaxation); the second builds each node's QP over its
+//!   open columns and the sides its box can reach (`node_reduction.rs`), a fresh solver per
+//!   node. On the planner's T = 10 wall scenes the box takes the trees from 349 to 241 and from
+//!   170 to 139 nodes, and the reduction then saves 18% of the time on the same trees (about 40%
+//!   of the row sides and 20% of the columns left out on average); together 3.74 → 2.68 s and
+//!   2.16 → 1.82 s (medians of 5, interleaved). Off in the library: where a node QP's optimum is
+//!   not unique the interior-point point depends on the sides left out, and on a generated 10×5
+//!   region instance most-fractional branching took 277,863 nodes instead of 259 with the
+//!   reduction (pseudocost branching 393 → 496; BENCHMARKS.md, "Node QPs over the propagated box,
+//!   reduced").
 //! - **Strong-branching children capped at 8 interior-point iterations**
 //!   ([`crate::BnbSettings::strong_branching_iterations`]): the bound formula holds for any
 //!   iterate's multipliers, so a capped child is only ranked by a weaker bound. Strong branching
@@ -243,6 +256,7 @@ mod implied_bounds;
 mod level_dive;
 mod log;
 mod mir;
+mod node_reduction;
 mod parallel;
 mod parent_bound;
 mod perspective;
@@ -279,7 +293,8 @@ impl Backend for BnbBackend {
     }
 
     fn solve(&self, form: &StandardForm, opts: &SolveOptions) -> Result<SolveReport, BackendError> {
-        solve_with_mode(form, opts, RelaxationMode::UpdateInPlace)
+        let mode = if opts.bnb.node_reduction { RelaxationMode::Reduce } else { RelaxationMode::UpdateInPlace };
+        solve_with_mode(form, opts, mode)
     }
 }
 
@@ -296,7 +311,9 @@ fn build_problem(form: &StandardForm, int_tol: f64) -> Result<Result<Problem, St
 }
 
 /// Solves `form` like [`BnbBackend`], with a choice of how node relaxations reuse their solver
-/// (for benchmarks; [`RelaxationMode::UpdateInPlace`] is the backend's).
+/// (for benchmarks): `mode` is used whatever [`crate::BnbSettings::node_reduction`] says, while
+/// the backend takes [`RelaxationMode::Reduce`] when it is on (the default) and
+/// [`RelaxationMode::UpdateInPlace`] when it is off.
 pub fn solve_with_mode(
     form: &StandardForm,
     opts: &SolveOptions,
@@ -637,9 +654,17 @@ impl NodeRelaxation {
         Ok(NodeRelaxation { p, worker, last: None })
     }
 
-    /// Chooses how the solver is reused between solves.
+    /// Chooses how the solver is reused between solves ([`RelaxationMode::UpdateInPlace`] until
+    /// set).
     pub fn set_mode(&mut self, mode: RelaxationMode) {
         self.worker.relax.mode = mode;
+    }
+
+    /// Solves over the whole propagated box, continuous columns included, as the backend does
+    /// by default ([`crate::BnbSettings::propagated_qp_box`]); off until set: the continuous
+    /// columns take the form's bounds.
+    pub fn set_propagated_box(&mut self, on: bool) {
+        self.worker.propagated_box = on;
     }
 
     /// The form's column bounds (integer columns rounded inward).

@@ -22,7 +22,12 @@
 //!
 //! A [`RelaxationMode::Rebuild`] mode builds a fresh solver for every solve instead; it exists to
 //! measure what the in-place update saves (see the crate's benches and the backend notes).
+//! [`RelaxationMode::Reduce`], the backend's default ([`crate::BnbSettings::node_reduction`]),
+//! builds a fresh solver too, over the node's open columns and reachable sides only
+//! ([`super::node_reduction`]): deep in the tree that QP is so much smaller that it pays for the
+//! setup the in-place update saves.
 
+use super::node_reduction::reduce;
 use super::perspective::{cone_rhs, Perspective};
 use super::problem::Problem;
 use super::redundant_rows::RedundantSides;
@@ -55,6 +60,9 @@ pub enum RelaxationMode {
     UpdateInPlace,
     /// Build a fresh solver for every solve (for comparison).
     Rebuild,
+    /// Build a fresh solver for every solve, over the node's open columns and the row sides its
+    /// box can reach ([`super::node_reduction`]).
+    Reduce,
 }
 
 /// How a relaxation solve ended.
@@ -132,9 +140,17 @@ impl Stopper {
 /// The problem data every worker's solver is built from (shared).
 #[derive(Debug)]
 pub(crate) struct Template {
-    n: usize,
+    /// Number of columns.
+    pub n: usize,
     p: CscMatrix<f64>,
-    q: Vec<f64>,
+    /// Linear cost.
+    pub q: Vec<f64>,
+    /// Hessian entries `(i, j, h)`, upper triangle, sorted by column (as [`Problem::hess`]).
+    pub hess: Vec<(usize, usize, f64)>,
+    /// For each side, its signed coefficients `(column, sign · a)`.
+    pub side_coeffs: Vec<Vec<(usize, f64)>>,
+    /// For each perspective cone row (three per term), its entries `(column, a)`.
+    pub cone_rows: Vec<Vec<(usize, f64)>>,
     /// Model-row sides, equalities first.
     pub sides: Vec<RowSide>,
     n_eq: usize,
@@ -193,15 +209,22 @@ impl Template {
         }
         let pm = CscMatrix::new(p.n, p.n, colptr, rowval, nzval);
         let mut col_cones = vec![Vec::new(); p.n];
+        let mut cone_rows = vec![Vec::new(); 3 * p.perspective.terms.len()];
         for (k, term) in p.perspective.terms.iter().enumerate() {
             for (i, j, a) in term.cone_entries() {
                 col_cones[j].push((3 * k + i, a));
+                cone_rows[3 * k + i].push((j, a));
             }
         }
+        let side_coeffs =
+            sides.iter().map(|s| p.rows[s.row].coeffs.iter().map(|&(j, a)| (j, s.sign * a)).collect()).collect();
         Template {
             n: p.n,
             p: pm,
             q: p.q.clone(),
+            hess: p.hess.clone(),
+            side_coeffs,
+            cone_rows,
             sides,
             n_eq,
             col_sides,
@@ -226,6 +249,38 @@ fn settings(iterative_refinement: bool) -> Result<DefaultSettings<f64>, String> 
         .map_err(|e| format!("Clarabel settings: {e}"))
 }
 
+/// A column whose box is at most this wide (relative to `max(1, |bound|)`) counts as fixed in
+/// [`RelaxationMode::Reduce`].
+const FIX_WIDTH: f64 = 1e-9;
+
+/// Our status of a Clarabel solve (`stopper`: whether a callback stop was the time limit or the
+/// caller rather than the iteration cap).
+fn qp_status(status: SolverStatus, stopper: &Stopper) -> QpStatus {
+    match status {
+        SolverStatus::Solved => QpStatus::Solved,
+        SolverStatus::AlmostSolved => QpStatus::AlmostSolved,
+        SolverStatus::PrimalInfeasible => QpStatus::PrimalInfeasible { almost: false },
+        SolverStatus::AlmostPrimalInfeasible => QpStatus::PrimalInfeasible { almost: true },
+        SolverStatus::DualInfeasible => QpStatus::DualInfeasible { almost: false },
+        SolverStatus::AlmostDualInfeasible => QpStatus::DualInfeasible { almost: true },
+        // the callback stops for the time limit or the caller (the stopper) or for the cap
+        SolverStatus::CallbackTerminated if !stopper.is_stopped() => QpStatus::IterationCap,
+        SolverStatus::CallbackTerminated | SolverStatus::MaxTime => QpStatus::Stopped,
+        _ => QpStatus::Failed,
+    }
+}
+
+/// Sizes of the reduced QPs a worker solved ([`RelaxationMode::Reduce`]).
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct ReducedSizes {
+    /// Reduced QPs built.
+    pub solves: u64,
+    /// Their open columns, summed.
+    pub columns: u64,
+    /// Their side rows, summed.
+    pub sides: u64,
+}
+
 /// One worker's relaxation solver.
 pub(crate) struct Relaxation {
     template: Arc<Template>,
@@ -244,6 +299,9 @@ pub(crate) struct Relaxation {
     stopper: Stopper,
     /// Times the solver was (re)built.
     pub builds: u64,
+    /// In [`RelaxationMode::Reduce`]: the reduced QPs solved, and the columns and side rows
+    /// they had in all (for the report's averages).
+    pub reduced: ReducedSizes,
     /// Interior-point iterations at most for the next solves (`None`: Clarabel's own limit).
     /// Any iterate's multipliers give a valid bound ([`super::bound`]), so a capped solve is
     /// only a weaker one; strong branching uses it to rank candidates cheaply.
@@ -271,6 +329,7 @@ impl Relaxation {
             mode: RelaxationMode::UpdateInPlace,
             stopper,
             builds: 0,
+            reduced: ReducedSizes::default(),
             iteration_cap: None,
             cap_for_callback: Arc::new(AtomicU32::new(u32::MAX)),
             iterative_refinement: false,
@@ -354,6 +413,50 @@ impl Relaxation {
         self.solver = None;
     }
 
+    /// Installs the termination callback: the stopper, or the iteration cap.
+    fn watch(&self, solver: &mut DefaultSolver<f64>) {
+        let stop = self.stopper.clone();
+        let cap = self.cap_for_callback.clone();
+        solver.set_termination_callback(move |info: &DefaultInfo<f64>| {
+            stop.is_stopped() || info.iterations >= cap.load(Ordering::Relaxed)
+        });
+    }
+
+    /// [`Relaxation::solve`] in [`RelaxationMode::Reduce`]: a solver built for this box's open
+    /// columns and reachable sides, its point and multipliers mapped back to the model's.
+    fn solve_reduced(&mut self, lb: &[f64], ub: &[f64]) -> Result<QpSolution, String> {
+        let t = self.template.clone();
+        let red = reduce(&t, lb, ub, &self.cone_b, FIX_WIDTH);
+        self.reduced.solves += 1;
+        self.reduced.columns += red.cols.len() as u64;
+        self.reduced.sides += red.sides.len() as u64;
+        if red.cols.is_empty() {
+            // every column fixed: the point is the box, and zero multipliers bound it exactly
+            // (the bound is its objective; its rows are checked where candidates are)
+            return Ok(QpSolution {
+                status: QpStatus::Solved,
+                x: red.model_point(&[], false),
+                z: vec![0.0; t.sides.len()],
+                y: vec![0.0; self.cone_b.len()],
+                cone_rhs: self.cone_b.clone(),
+                iterations: 0,
+            });
+        }
+        let mut solver =
+            DefaultSolver::new(&red.p, &red.q, &red.a, &red.b, &red.cone_spec, settings(self.iterative_refinement)?)
+                .map_err(|e| format!("Clarabel setup: {e}"))?;
+        self.watch(&mut solver);
+        self.builds += 1;
+        self.cap_for_callback.store(self.iteration_cap.unwrap_or(u32::MAX), Ordering::Relaxed);
+        solver.solve();
+        let sol = &solver.solution;
+        let status = qp_status(sol.status, &self.stopper);
+        let ray = matches!(status, QpStatus::DualInfeasible { .. });
+        let x = red.model_point(&sol.x, ray);
+        let (z, y) = red.model_duals(&sol.z, t.sides.len(), self.cone_b.len());
+        Ok(QpSolution { status, x, z, y, cone_rhs: self.cone_b.clone(), iterations: sol.iterations })
+    }
+
     fn build(&self) -> Result<DefaultSolver<f64>, String> {
         let t = &self.template;
         let n = t.n;
@@ -417,11 +520,7 @@ impl Relaxation {
         cones.extend((0..t.perspective.terms.len()).map(|_| SupportedConeT::SecondOrderConeT(3)));
         let mut solver = DefaultSolver::new(&t.p, &t.q, &a, &b, &cones, settings(self.iterative_refinement)?)
             .map_err(|e| format!("Clarabel setup: {e}"))?;
-        let stop = self.stopper.clone();
-        let cap = self.cap_for_callback.clone();
-        solver.set_termination_callback(move |info: &DefaultInfo<f64>| {
-            stop.is_stopped() || info.iterations >= cap.load(Ordering::Relaxed)
-        });
+        self.watch(&mut solver);
         Ok(solver)
     }
 
@@ -462,6 +561,9 @@ impl Relaxation {
                 iterations: 0,
             });
         }
+        if self.mode == RelaxationMode::Reduce {
+            return self.solve_reduced(lb, ub);
+        }
         let rebuild = self.mode == RelaxationMode::Rebuild || self.solver.is_none();
         if rebuild {
             self.solver = Some(self.build()?);
@@ -477,18 +579,7 @@ impl Relaxation {
         self.cap_for_callback.store(self.iteration_cap.unwrap_or(u32::MAX), Ordering::Relaxed);
         solver.solve();
         let sol = &solver.solution;
-        let status = match sol.status {
-            SolverStatus::Solved => QpStatus::Solved,
-            SolverStatus::AlmostSolved => QpStatus::AlmostSolved,
-            SolverStatus::PrimalInfeasible => QpStatus::PrimalInfeasible { almost: false },
-            SolverStatus::AlmostPrimalInfeasible => QpStatus::PrimalInfeasible { almost: true },
-            SolverStatus::DualInfeasible => QpStatus::DualInfeasible { almost: false },
-            SolverStatus::AlmostDualInfeasible => QpStatus::DualInfeasible { almost: true },
-            // the callback stops for the time limit or the caller (the stopper) or for the cap
-            SolverStatus::CallbackTerminated if !self.stopper.is_stopped() => QpStatus::IterationCap,
-            SolverStatus::CallbackTerminated | SolverStatus::MaxTime => QpStatus::Stopped,
-            _ => QpStatus::Failed,
-        };
+        let status = qp_status(sol.status, &self.stopper);
         let z = if sol.z.len() >= n_sides { sol.z[..n_sides].to_vec() } else { vec![0.0; n_sides] };
         let n_cone_rows = self.cone_b.len();
         let y = if n_cone_rows > 0 && sol.z.len() >= n_cone_rows {

@@ -173,6 +173,7 @@ impl<'a> Search<'a> {
             .map(|_| {
                 let mut w = Worker::new(p, template.clone(), &root_lb, &root_ub, stopper.clone(), tol.feas);
                 w.relax.mode = mode;
+                w.propagated_box = opts.bnb.propagated_qp_box;
                 w.relax.set_iterative_refinement(opts.bnb.iterative_refinement);
                 w
             })
@@ -534,6 +535,34 @@ impl<'a> Search<'a> {
         }
     }
 
+    /// What the node QPs were: over the whole propagated box, and how small the reduction made
+    /// them on average (`None` when neither setting is on).
+    fn node_qp_note(&self) -> Option<String> {
+        let mut parts = Vec::new();
+        if self.opts.bnb.propagated_qp_box {
+            parts.push("over the propagated box (continuous columns included)".to_string());
+        }
+        let sizes = self.workers.iter().fold(super::relaxation::ReducedSizes::default(), |mut acc, w| {
+            acc.solves += w.relax.reduced.solves;
+            acc.columns += w.relax.reduced.columns;
+            acc.sides += w.relax.reduced.sides;
+            acc
+        });
+        if sizes.solves > 0 {
+            let per = |v: u64| v as f64 / sizes.solves as f64;
+            let total_sides = self.workers.first().map_or(0, |w| w.relax.sides().len());
+            parts.push(format!(
+                "reduced to their open columns and reachable sides: {:.0} of {} columns and {:.0} of {} row sides on average over {} QP(s)",
+                per(sizes.columns),
+                self.p.n,
+                per(sizes.sides),
+                total_sides,
+                sizes.solves
+            ));
+        }
+        (!parts.is_empty()).then(|| format!("node QPs: {}", parts.join("; ")))
+    }
+
     /// Runs the loop.
     pub fn run(mut self) -> Result<SearchResult, String> {
         let end = loop {
@@ -660,6 +689,9 @@ impl<'a> Search<'a> {
             self.workers.len(),
             if self.workers.iter().all(|w| w.relax.refines()) { "on" } else { "off" }
         ));
+        if let Some(note) = self.node_qp_note() {
+            self.notes.push(note);
+        }
         if let Some((nodes, uninformative, strong)) = self.strong_stopped {
             self.notes.push(format!(
                 "strong branching stopped after {nodes} node(s): {uninformative} of its {strong} children had stopped at their iteration cap with no bound above their node's"

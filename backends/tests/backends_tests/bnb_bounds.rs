@@ -90,6 +90,47 @@ fn every_node_bound_is_below_the_subtree_optimum() {
 }
 
 #[test]
+fn reduced_node_qps_over_the_propagated_box_bound_every_node_at_least_as_tightly() {
+    // the planner's node QP (open columns only, reachable sides only, the whole propagated box)
+    // at every node of the trees above: still below the subtree's optimum, infeasible only where
+    // the subtree is, and never below the model-box QP's bound (it is a relaxation over a
+    // smaller set; on these instances probing derives no bound the rows do not imply, so the
+    // two are equal to the solver's tolerance, and the planner's tighter roots are tested in
+    // contact_tests)
+    use mico_backends::bnb::RelaxationMode;
+    let (mut nodes, mut infeasible_nodes) = (0usize, 0usize);
+    let mut plain_nodes = Vec::new();
+    for_each_node(0..40, 1000, 4, |seed, code, _, relax, lb, ub, _| {
+        let r = relax.solve(lb, ub).unwrap();
+        plain_nodes.push((seed, code, r.status));
+    });
+    let mut k = 0usize;
+    for_each_node(0..40, 1000, 4, |seed, code, form, relax, lb, ub, _| {
+        relax.set_mode(RelaxationMode::Reduce);
+        relax.set_propagated_box(true);
+        let truth = enumerate_box(form, lb, ub);
+        let r = relax.solve(lb, ub).unwrap();
+        let (s0, c0, plain) = plain_nodes[k].clone();
+        k += 1;
+        assert_eq!((s0, c0), (seed, code));
+        nodes += 1;
+        match (r.status, truth) {
+            (NodeStatus::Infeasible, None) => infeasible_nodes += 1,
+            (NodeStatus::Infeasible, Some(v)) => panic!("seed {seed} node {code}: called infeasible, optimum {v}"),
+            (NodeStatus::Bounded { bound, .. }, Some(v)) => {
+                assert!(bound <= v + slack(v), "seed {seed} node {code}: bound {bound} above optimum {v}");
+                if let NodeStatus::Bounded { bound: b0, .. } = plain {
+                    assert!(bound >= b0 - 1e-6 * b0.abs().max(1.0), "seed {seed} node {code}: {bound} below {b0}");
+                }
+            }
+            (NodeStatus::Bounded { .. }, None) => {}
+            (s, _) => panic!("seed {seed} node {code}: {s:?}"),
+        }
+    });
+    assert!(nodes > 2000 && infeasible_nodes > 100, "{nodes} nodes, {infeasible_nodes} infeasible");
+}
+
+#[test]
 fn a_parent_s_bound_over_each_child_box_is_below_the_child_s_optimum() {
     // every node of the small trees above, then each of its children (one open binary fixed,
     // the continuous columns' boxes halved towards a random side): the parent's multipliers
@@ -158,13 +199,15 @@ fn root_bound_is_below_the_optimum_across_random_instances() {
 }
 
 #[test]
-fn update_in_place_and_rebuild_give_the_same_bounds() {
+fn update_in_place_rebuild_and_reduce_give_the_same_bounds() {
     use mico_backends::bnb::RelaxationMode;
     let inst = random_instance(77, 6, 3, 0.0);
     let form = lower(&inst.model, &LowerOptions::default()).unwrap().form;
     let mut a = NodeRelaxation::new(&form).unwrap();
     let mut b = NodeRelaxation::new(&form).unwrap();
     b.set_mode(RelaxationMode::Rebuild);
+    let mut c = NodeRelaxation::new(&form).unwrap();
+    c.set_mode(RelaxationMode::Reduce);
     let (lb0, ub0) = a.root_box();
     let ints: Vec<usize> = (0..form.num_cols()).filter(|&j| form.columns[j].integer).collect();
     let mut solved = 0u64;
@@ -172,18 +215,26 @@ fn update_in_place_and_rebuild_give_the_same_bounds() {
         let (mut lb, mut ub) = (lb0.clone(), ub0.clone());
         ub[ints[k]] = 0.0;
         lb[ints[(k + 1) % ints.len()]] = 1.0;
-        let (ra, rb) = (a.solve(&lb, &ub).unwrap(), b.solve(&lb, &ub).unwrap());
-        match (ra.status, rb.status) {
-            (NodeStatus::Bounded { bound: x, .. }, NodeStatus::Bounded { bound: y, .. }) => {
+        let (ra, rb, rc) = (a.solve(&lb, &ub).unwrap(), b.solve(&lb, &ub).unwrap(), c.solve(&lb, &ub).unwrap());
+        match (ra.status, rb.status, rc.status) {
+            (
+                NodeStatus::Bounded { bound: x, .. },
+                NodeStatus::Bounded { bound: y, .. },
+                NodeStatus::Bounded { bound: w, .. },
+            ) => {
                 solved += 1;
-                assert!((x - y).abs() <= 1e-9 * x.abs().max(1.0), "{x} vs {y}")
+                assert!((x - y).abs() <= 1e-9 * x.abs().max(1.0), "{x} vs {y}");
+                // the reduced QP is another problem with the same optimum: equal to the solver's
+                // tolerance, not to the last digit
+                assert!((x - w).abs() <= 1e-6 * x.abs().max(1.0), "{x} vs reduced {w}")
             }
-            (x, y) => assert_eq!(x, y),
+            (x, y, w) => assert_eq!((x.clone(), x), (y, w)),
         }
     }
     assert_eq!(a.builds(), 1);
     // a rebuild per solved node (nodes infeasible by propagation need no solve)
     assert!(solved > 0 && b.builds() >= solved, "{solved} solved, {} builds", b.builds());
+    assert!(c.builds() >= solved, "{solved} solved, {} reduced builds", c.builds());
 }
 
 #[test]

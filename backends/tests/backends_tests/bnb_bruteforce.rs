@@ -348,3 +348,54 @@ fn dropping_redundant_rows_keeps_every_optimum_and_fires() {
     });
     assert!(fired >= 5, "sides were left out on {fired} instances");
 }
+
+#[test]
+fn node_qps_over_the_propagated_box_keep_every_optimum() {
+    // off in the library, on in the planner: the verdicts and optima against the enumeration
+    let off = crate::solve_options();
+    assert!(!off.bnb.propagated_qp_box, "off by default");
+    let mut on = crate::solve_options();
+    on.bnb.propagated_qp_box = true;
+    let mut noted = 0;
+    setting_keeps_every_optimum(1220..1280, &on, &off, "over the propagated box", |_, notes| {
+        noted += u64::from(notes.iter().any(|n| n.starts_with("node QPs: over the propagated box")));
+    });
+    assert!(noted >= 30, "the node QP note on {noted} instances");
+}
+
+#[test]
+fn node_reduction_keeps_every_optimum_and_builds_a_solver_per_relaxation() {
+    // on: a solver per relaxation, over fewer columns and sides; off: one per worker, updated
+    // in place
+    let off = crate::solve_options();
+    assert!(!off.bnb.node_reduction, "off by default");
+    let mut on = crate::solve_options();
+    on.bnb.node_reduction = true;
+    let (mut per_relaxation, mut smaller) = (0, 0);
+    setting_keeps_every_optimum(1280..1340, &on, &off, "reduced to their open columns", |_, notes| {
+        // "relaxations: S Clarabel solves (...), F failed; B solver build(s) across W worker(s); ..."
+        if let Some(note) = notes.iter().find_map(|n| n.strip_prefix("relaxations: ")) {
+            let solves: u64 = note.split(' ').next().and_then(|w| w.parse().ok()).expect("a count");
+            let builds: u64 = note
+                .split("; ")
+                .nth(1)
+                .and_then(|part| part.split(' ').next())
+                .and_then(|w| w.parse().ok())
+                .expect("a build count");
+            per_relaxation += u64::from(solves > 2 && builds == solves);
+        }
+        // "node QPs: reduced to their open columns and reachable sides: C of N columns and S of
+        // M row sides on average over K QP(s)"
+        if let Some(sizes) =
+            notes.iter().find_map(|n| n.strip_prefix("node QPs: reduced to their open columns and reachable sides: "))
+        {
+            let w: Vec<f64> = sizes.split(' ').filter_map(|w| w.parse().ok()).collect();
+            assert!(w.len() >= 4 && w[0] <= w[1] && w[2] <= w[3], "{sizes}");
+            smaller += u64::from(w[0] < w[1] && w[2] < w[3]);
+        }
+    });
+    assert!(
+        per_relaxation >= 5 && smaller >= 5,
+        "a solver per relaxation on {per_relaxation} instances, smaller QPs on {smaller}"
+    );
+}

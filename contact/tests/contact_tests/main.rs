@@ -13,6 +13,7 @@ mod force_hull;
 mod formulation_lowers;
 mod implied_cuts;
 mod level_dive;
+mod node_qps;
 mod plan_problem_set;
 mod priorities;
 mod properties;
