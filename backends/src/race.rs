@@ -35,6 +35,13 @@
 //! `verbose`, print HiGHS's log. It no longer calls the caller's progress callback: the race
 //! closes that gate before it returns (and when its own thread panics).
 //!
+//! **An `infeasible` is refuted by a checked point.** When an entrant reports the form
+//! infeasible while the exchange already holds a point it checked against the form (published by
+//! any entrant), the report is a contradiction, not a verdict: the race counts it as that
+//! entrant's failure, says so in its notes, and waits for the others. HiGHS 1.16 has reported a
+//! feasible model infeasible (README, "A wrong verdict of HiGHS 1.16"). The guard covers a
+//! point published before the report arrives, not one found later.
+//!
 //! When no backend decides (every one at a limit, or failed), the report with an incumbent and
 //! the smaller gap is returned (an incumbent beats none, a bound breaks the tie), and the notes
 //! say so. A backend that returns an error loses; the race fails only when every backend does,
@@ -147,6 +154,29 @@ struct Finish {
     seconds: f64,
 }
 
+/// `result` unchanged, unless it reports the form infeasible while `exchange` holds a point
+/// that passed its check against the form: then an error saying so (see the module
+/// documentation).
+fn refute_infeasible(
+    kind: BackendKind,
+    result: Result<SolveReport, BackendError>,
+    exchange: &IncumbentExchange,
+) -> Result<SolveReport, BackendError> {
+    match result {
+        Ok(r) if r.status == Status::Infeasible => match exchange.newer_than(0) {
+            Some(p) => Err(BackendError::Solver {
+                backend: kind.name(),
+                detail: format!(
+                    "reported infeasible, refuted by a feasible point from {} (cost {:e}) checked against the form",
+                    p.from, p.cost
+                ),
+            }),
+            None => Ok(r),
+        },
+        other => other,
+    }
+}
+
 /// True when a report ends the race.
 fn decides(r: &SolveReport) -> bool {
     r.status.is_decided() || r.status == Status::Unbounded
@@ -210,7 +240,7 @@ impl Backend for RaceBackend {
         };
         let _exit = StopOnExit { stop: &stop, gate: gate.as_ref() };
         let entrant_opts =
-            SolveOptions { interrupt: Some(stop.clone()), exchange: Some(exchange), progress, ..opts.clone() };
+            SolveOptions { interrupt: Some(stop.clone()), exchange: Some(exchange.clone()), progress, ..opts.clone() };
         // Owned by the entrants' threads, which may outlive this call (losers still stopping).
         let shared_form = Arc::new(form.clone());
         let mut finishes: Vec<Finish> = Vec::with_capacity(entrants.len());
@@ -244,7 +274,8 @@ impl Backend for RaceBackend {
         drop(tx);
         while finishes.len() < entrants.len() && winner.is_none() {
             match rx.recv_timeout(POLL) {
-                Ok(f) => {
+                Ok(mut f) => {
+                    f.result = refute_infeasible(f.kind, f.result, &exchange);
                     if f.result.as_ref().is_ok_and(decides) {
                         stop.store(true, Ordering::Relaxed);
                         winner = Some(finishes.len());
@@ -261,7 +292,8 @@ impl Backend for RaceBackend {
             }
         }
         // Losers that already stopped are reported as they ended; the others are left to stop.
-        while let Ok(f) = rx.try_recv() {
+        while let Ok(mut f) = rx.try_recv() {
+            f.result = refute_infeasible(f.kind, f.result, &exchange);
             finishes.push(f);
         }
         if let Some(g) = &gate {
@@ -353,6 +385,33 @@ mod tests {
         gated(&p);
         gated(&p);
         assert_eq!(calls.load(Ordering::SeqCst), 1);
+    }
+
+    #[test]
+    fn an_infeasible_report_is_refuted_by_a_checked_point_only() {
+        use mico_dsl::{lower, LinearConstraint, LowerOptions, Model, VarSpec};
+        // x + y ≥ 1 over binaries: (1, 0) is feasible, (0, 0) is not
+        let mut m = Model::new("refute");
+        let x = m.add_var(VarSpec::binary().named("x")).unwrap();
+        let y = m.add_var(VarSpec::binary().named("y")).unwrap();
+        m.add(LinearConstraint::geq(1.0 * x + 1.0 * y, 1.0)).unwrap();
+        m.minimize(1.0 * x + 2.0 * y).unwrap();
+        let form = lower(&m, &LowerOptions::default()).unwrap().form;
+        let exchange = IncumbentExchange::new(&form, 1e-7, 1e-6);
+        let infeasible = || Ok(report(Status::Infeasible, None, None));
+        // nothing published: the verdict stands
+        assert!(refute_infeasible(BackendKind::Highs, infeasible(), &exchange).is_ok());
+        // an infeasible point is not kept, so it refutes nothing
+        assert!(exchange.publish(&[0.0, 0.0], "bnb").is_none());
+        assert!(refute_infeasible(BackendKind::Highs, infeasible(), &exchange).is_ok());
+        assert!(exchange.publish(&[1.0, 0.0], "bnb").is_some());
+        let err = refute_infeasible(BackendKind::Highs, infeasible(), &exchange).unwrap_err().to_string();
+        assert!(err.contains("reported infeasible") && err.contains("from bnb"), "{err}");
+        // other reports pass unchanged
+        let optimal = refute_infeasible(BackendKind::Bnb, Ok(report(Status::Optimal, Some(1.0), Some(1.0))), &exchange);
+        assert_eq!(optimal.unwrap().status, Status::Optimal);
+        let limit = refute_infeasible(BackendKind::Bnb, Ok(report(Status::TimeLimit, None, Some(0.0))), &exchange);
+        assert_eq!(limit.unwrap().status, Status::TimeLimit);
     }
 
     #[test]

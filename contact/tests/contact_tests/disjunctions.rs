@@ -132,3 +132,26 @@ fn the_hull_relaxation_bound_is_never_below_big_m() {
         assert!(bounds[1] >= bounds[0] - 1e-6 * bounds[0].abs().max(1.0), "{name}: {bounds:?}");
     }
 }
+
+/// The 2-finger scenes on `bnb`: the hull lowering keeps big-M's verdict and optimum. Not on
+/// HiGHS: HiGHS 1.16 reports the hull model of `triangle_pivot_2f` infeasible, although the
+/// same model with its binaries fixed at `bnb`'s optimum is feasible to HiGHS itself (a HiGHS
+/// bug, reproduced on the written MPS file with HiGHS alone; BENCHMARKS.md, "Torque form,
+/// disjunction lowering and symmetry at the current defaults").
+#[test]
+fn both_lowerings_agree_on_the_two_finger_scenes_on_bnb() {
+    if !BackendKind::Bnb.is_compiled() {
+        return;
+    }
+    let mut compared = 0;
+    let scenes = ["triangle_pivot_2f", "block_pivot_2f", "transverse_rotate_2f"];
+    for name in scenes {
+        let b = solve(name, BackendKind::Bnb, DisjunctionLowering::BigM);
+        let h = solve(name, BackendKind::Bnb, DisjunctionLowering::Hull);
+        let (bs, hs) = (&b.solution, &h.solution);
+        eprintln!("{name} bnb: bigm {}; hull {}", crate::common::brief(bs), crate::common::brief(hs));
+        compared += usize::from(crate::common::same_outcome(&format!("{name} on bnb, bigm vs hull"), bs, hs));
+    }
+    // each takes at most a few seconds in a debug build; one may reach the limit on a loaded machine
+    assert!(compared + 1 >= scenes.len(), "only {compared} of {} pairs decided", scenes.len());
+}
