@@ -78,7 +78,17 @@ fn within_reach(name: &str, p: &Plan) -> usize {
 #[test]
 fn optimal_plans_lie_within_reach_and_keep_their_optimum() {
     let mut contacts = 0;
-    for name in ["block_lift_2f", "block_slide_1f", "tool_pivot_1f", "transverse_wall_slide_pivot_2f"] {
+    // the 2-finger pivots decide in well under a second on HiGHS, so the contact count does not
+    // hang on the T = 10 wall, which a loaded machine can push past the limit
+    let scenes = [
+        "block_lift_2f",
+        "block_slide_1f",
+        "tool_pivot_1f",
+        "block_pivot_2f",
+        "triangle_pivot_2f",
+        "transverse_wall_slide_pivot_2f",
+    ];
+    for name in scenes {
         let off = solve(name, BackendKind::Highs, false);
         let on = solve(name, BackendKind::Highs, true);
         if [&off, &on].iter().any(|p| p.solution.status == Status::TimeLimit) {
@@ -94,5 +104,6 @@ fn optimal_plans_lie_within_reach_and_keep_their_optimum() {
         let (a, b) = (off.solution.objective.unwrap(), on.solution.objective.unwrap());
         assert!((a - b).abs() <= 1e-6 * a.abs().max(1.0), "{name}: {a} without reach bounds, {b} with");
     }
+    eprintln!("{contacts} contacts checked");
     assert!(contacts > 20, "only {contacts} contacts checked");
 }
