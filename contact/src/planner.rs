@@ -85,9 +85,9 @@ impl Default for PlanOptions {
 /// gives the node QPs the bounds root probing derived for the continuous columns, and the
 /// reduction (`BnbSettings::node_reduction`) leaves the fixed columns and the big-M sides they
 /// loosen out of the QP: on the T = 10 wall scenes about 40% of the row sides. Together they take
-/// the transverse wall from 349 to 241 nodes and the sagittal wall from 170 to 139, and 3.74 →
-/// 2.68 s and 2.16 → 1.82 s (medians of 5, interleaved; BENCHMARKS.md, "Node QPs over the
-/// propagated box, reduced").
+/// the transverse wall from 349 to 241 nodes and the sagittal wall from 170 to 139, and 2.31 →
+/// 1.65 s and 1.38 → 1.16 s (`mico solve`, medians of 5, interleaved, 2026-12-25; BENCHMARKS.md,
+/// "Node QPs over the propagated box, reduced").
 pub fn planner_bnb_settings() -> BnbSettings {
     BnbSettings {
         strong_branching_candidates: 0,

@@ -93,12 +93,12 @@ pub struct BnbArgs {
     pub drop_redundant_rows: Option<bool>,
     /// `bnb`: give each node's QP the node's whole propagated box, continuous columns included
     /// (`on` or `off`; with `off` they take the model's bounds; the same optimum either way)
-    /// [default: on]
+    /// [default: on for a scene, off for an MPS file]
     #[arg(long, value_parser = super::solve::parse_on_off, action = clap::ArgAction::Set)]
     pub propagated_qp_box: Option<bool>,
     /// `bnb`: build each node's QP over its open columns and the row sides its box can reach,
     /// a fresh solver per node (`on` or `off`; with `off` one solver per worker is updated in
-    /// place; the same relaxation either way) [default: on]
+    /// place; the same relaxation either way) [default: on for a scene, off for an MPS file]
     #[arg(long, value_parser = super::solve::parse_on_off, action = clap::ArgAction::Set)]
     pub node_reduction: Option<bool>,
     /// `bnb`: let Clarabel refine each KKT solve of the node QPs iteratively (`on` or `off`;

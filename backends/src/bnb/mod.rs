@@ -203,8 +203,8 @@
 //!   open columns and the sides its box can reach (`node_reduction.rs`), a fresh solver per
 //!   node. On the planner's T = 10 wall scenes the box takes the trees from 349 to 241 and from
 //!   170 to 139 nodes, and the reduction then saves 18% of the time on the same trees (about 40%
-//!   of the row sides and 20% of the columns left out on average); together 3.74 → 2.68 s and
-//!   2.16 → 1.82 s (medians of 5, interleaved). Off in the library: where a node QP's optimum is
+//!   of the row sides and 20% of the columns left out on average); together 2.31 → 1.65 s and
+//!   1.38 → 1.16 s (`mico solve`, medians of 5, interleaved, 2026-12-25). Off in the library: where a node QP's optimum is
 //!   not unique the interior-point point depends on the sides left out, and on a generated 10×5
 //!   region instance most-fractional branching took 277,863 nodes instead of 259 with the
 //!   reduction (pseudocost branching 393 → 496; BENCHMARKS.md, "Node QPs over the propagated box,
@@ -312,8 +312,8 @@ fn build_problem(form: &StandardForm, int_tol: f64) -> Result<Result<Problem, St
 
 /// Solves `form` like [`BnbBackend`], with a choice of how node relaxations reuse their solver
 /// (for benchmarks): `mode` is used whatever [`crate::BnbSettings::node_reduction`] says, while
-/// the backend takes [`RelaxationMode::Reduce`] when it is on (the default) and
-/// [`RelaxationMode::UpdateInPlace`] when it is off.
+/// the backend takes [`RelaxationMode::Reduce`] when it is on (the planner's setting) and
+/// [`RelaxationMode::UpdateInPlace`] when it is off (the library's default).
 pub fn solve_with_mode(
     form: &StandardForm,
     opts: &SolveOptions,
@@ -661,8 +661,8 @@ impl NodeRelaxation {
     }
 
     /// Solves over the whole propagated box, continuous columns included, as the backend does
-    /// by default ([`crate::BnbSettings::propagated_qp_box`]); off until set: the continuous
-    /// columns take the form's bounds.
+    /// when [`crate::BnbSettings::propagated_qp_box`] is on (the planner's setting); off until
+    /// set: the continuous columns take the form's bounds.
     pub fn set_propagated_box(&mut self, on: bool) {
         self.worker.propagated_box = on;
     }

@@ -22,8 +22,8 @@
 //!
 //! A [`RelaxationMode::Rebuild`] mode builds a fresh solver for every solve instead; it exists to
 //! measure what the in-place update saves (see the crate's benches and the backend notes).
-//! [`RelaxationMode::Reduce`], the backend's default ([`crate::BnbSettings::node_reduction`]),
-//! builds a fresh solver too, over the node's open columns and reachable sides only
+//! [`RelaxationMode::Reduce`] (the backend's mode when [`crate::BnbSettings::node_reduction`] is
+//! on, as in the planner) builds a fresh solver too, over the node's open columns and reachable sides only
 //! ([`super::node_reduction`]): deep in the tree that QP is so much smaller that it pays for the
 //! setup the in-place update saves.
 
@@ -61,7 +61,7 @@ pub enum RelaxationMode {
     /// Build a fresh solver for every solve (for comparison).
     Rebuild,
     /// Build a fresh solver for every solve, over the node's open columns and the row sides its
-    /// box can reach ([`super::node_reduction`]).
+    /// box can reach (`bnb/node_reduction.rs`).
     Reduce,
 }
 

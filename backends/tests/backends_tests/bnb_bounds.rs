@@ -95,8 +95,8 @@ fn reduced_node_qps_over_the_propagated_box_bound_every_node_at_least_as_tightly
     // at every node of the trees above: still below the subtree's optimum, infeasible only where
     // the subtree is, and never below the model-box QP's bound (it is a relaxation over a
     // smaller set; on these instances probing derives no bound the rows do not imply, so the
-    // two are equal to the solver's tolerance, and the planner's tighter roots are tested in
-    // contact_tests)
+    // two are equal to the solver's tolerance; contact_tests compares the planner's root bounds
+    // with and without the box)
     use mico_backends::bnb::RelaxationMode;
     let (mut nodes, mut infeasible_nodes) = (0usize, 0usize);
     let mut plain_nodes = Vec::new();
