@@ -156,9 +156,9 @@ pub struct BnbSettings {
     /// round for at most 6 rounds, stopping when a round raises the root value by under 0.1%.
     /// On by default: on the MIPLIB instances of `tests/data` every tree shrinks or stays (egout
     /// 46 → 2 nodes, lseu 12775 → 1677, bell5 12062 → 4281, p0548 decided in 7.4 s instead of
-    /// undecided at 30 s, flugpl 73 → 87). The planner turns them off
-    /// (`mico_contact::planner::planner_bnb_settings`: on its T = 5 scenes they cost more than
-    /// they save).
+    /// undecided at 30 s, flugpl 73 → 87). The planner keeps them on
+    /// (`mico_contact::planner::planner_bnb_settings`: they halve the transverse wall's tree at
+    /// T = 10 and cost its T = 5 scenes little).
     pub mir_cuts: bool,
     /// Drop from the node QPs the inequality row sides that hold over the root's QP box (the
     /// model's bounds on continuous columns, the root's propagated box on integer ones): 11–39%

@@ -63,8 +63,8 @@ impl Default for PlanOptions {
     }
 }
 
-/// The `bnb` settings the planner uses by default: the library's, without strong branching and
-/// without c-MIR cuts, with node QPs over the whole propagated box and reduced to their open
+/// The `bnb` settings the planner uses by default: the library's (c-MIR cuts included), without
+/// strong branching, with node QPs over the whole propagated box and reduced to their open
 /// columns and reachable sides.
 ///
 /// A contact model's node relaxation is a conic program of some 500 columns; a strong-branching
@@ -74,11 +74,15 @@ impl Default for PlanOptions {
 /// in all against 8.31 s with strong branching stopped adaptively (medians of 5, interleaved;
 /// BENCHMARKS.md, "Strong branching on the planner").
 ///
-/// The c-MIR cuts shrink most of the planner's trees (the 2-finger block pivot 43 → 35 nodes, the
-/// triangle 9 → 5, the sagittal wall at T = 10 884 → 414), but the separation's root relaxations
-/// and the heavier node QPs cost more than the nodes saved on the T = 5 scenes (the tool pivot
-/// 0.14–0.16 s → 0.41 s, the 2-finger lift 0.035 → 0.12–0.14 s, medians of 3; BENCHMARKS.md,
-/// "c-MIR cuts in `bnb`"), so the planner leaves them off.
+/// The c-MIR cuts stay on, as in the library. When they were added (2026-12-24) they shrank most
+/// of the planner's trees but cost the T = 5 scenes more than they saved (the tool pivot
+/// 0.14–0.16 s → 0.41 s), and the planner turned them off. With the node QPs below their cost
+/// on the T = 5 scenes is small and on the T = 10 transverse wall they more than halve the tree
+/// (241 → 99 nodes, 2.19–2.23 s → 1.10–1.14 s; the sagittal wall 139 → 135 nodes, 1.44–1.49 s
+/// → 1.50–1.59 s), while every T = 5 scene still decides in at most 0.17 s (the 2-finger
+/// rotation 0.12 → 0.13–0.17 s, the tool pivot 0.06–0.07 → 0.15 s); `mico bench --backends bnb
+/// --repeat 5 --mir-cuts on|off`, two interleaved runs each, 2026-12-25 (BENCHMARKS.md, "c-MIR
+/// cuts back on in the planner").
 ///
 /// Deep in a contact tree most facet and region binaries are fixed, and with them the forces,
 /// lever arms and big-M rows they switch. The propagated box (`BnbSettings::propagated_qp_box`)
@@ -91,7 +95,6 @@ impl Default for PlanOptions {
 pub fn planner_bnb_settings() -> BnbSettings {
     BnbSettings {
         strong_branching_candidates: 0,
-        mir_cuts: false,
         propagated_qp_box: true,
         node_reduction: true,
         ..BnbSettings::default()

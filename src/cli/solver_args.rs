@@ -83,8 +83,7 @@ pub struct BnbArgs {
     #[arg(long, value_parser = super::solve::parse_on_off, action = clap::ArgAction::Set)]
     pub implied_bound_cuts: Option<bool>,
     /// `bnb`: add c-MIR cuts over rows aggregated along continuous columns where the root
-    /// relaxation violates them (`on` or `off`; the same optimum either way) [default: off for a
-    /// scene, on for an MPS file]
+    /// relaxation violates them (`on` or `off`; the same optimum either way) [default: on]
     #[arg(long, value_parser = super::solve::parse_on_off, action = clap::ArgAction::Set)]
     pub mir_cuts: Option<bool>,
     /// `bnb`: leave out of the node QPs the row sides that hold over the root's QP box (`on` or

@@ -450,7 +450,7 @@ fn reduced_costs_flag_reaches_bnb_and_verbose_prints_its_note() {
     assert!(
         o.status.success()
             && table.contains(
-                "bnb: root probing on, coefficient tightening on, implied-bound cuts off, c-MIR cuts off, redundant rows dropped off, node QPs over the propagated box on, node reduction on, Clarabel iterative refinement off, parent dual bounds on, reduced-cost tightening off, no strong branching, root dive after a level dive's point off, last-level dive on, flat-bound dive batches on"
+                "bnb: root probing on, coefficient tightening on, implied-bound cuts off, c-MIR cuts on, redundant rows dropped off, node QPs over the propagated box on, node reduction on, Clarabel iterative refinement off, parent dual bounds on, reduced-cost tightening off, no strong branching, root dive after a level dive's point off, last-level dive on, flat-bound dive batches on"
             ),
         "{table}"
     );
@@ -803,14 +803,13 @@ fn implied_bound_cuts_are_off_by_default_and_keep_the_optimum() {
 }
 
 #[test]
-fn mir_cuts_are_off_by_default_and_keep_the_optimum() {
+fn mir_cuts_are_on_by_default_and_keep_the_optimum() {
     if !mico::backends::BackendKind::Bnb.is_compiled() {
         return;
     }
     // the 2-finger triangle: c-MIR cuts raise its root relaxation (-924.67 -> -921.52 in a
     // release build, the optimum is -921.43)
-    let (note, _, _) = check_bnb_off_by_default_flag("triangle_pivot_2f", "mir-cuts", "c-MIR cuts: ");
-    assert!(note_word(&note, 0) > 0, "cuts added: {note}");
+    fires_by_default_only("triangle_pivot_2f", "mir-cuts", "c-MIR cuts: ");
 }
 
 #[test]

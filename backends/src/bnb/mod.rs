@@ -160,8 +160,8 @@
 //!   rotation 15 → 7, the triangle 9 → 3, the sagittal wall at T = 10 884 → 316) and grows others
 //!   (the tool pivot 17 → 23 nodes, 0.14 → 0.41 s; the transverse wall 441 → 682), so it is off
 //!   (BENCHMARKS.md, "Coefficient tightening").
-//! - **c-MIR cuts at the root** ([`crate::BnbSettings::mir_cuts`], on by default, off on the
-//!   planner): rows aggregated along continuous columns strictly inside their bounds (simple,
+//! - **c-MIR cuts at the root** ([`crate::BnbSettings::mir_cuts`], on by default, and on the
+//!   planner since 2026-12-25): rows aggregated along continuous columns strictly inside their bounds (simple,
 //!   or variable bounds `x ≤ u₀ + (u₁ − u₀)·z` from root probing), each continuous column
 //!   replaced by the nearer of those bounds, then complemented mixed-integer rounding with the
 //!   best of a few divisors (`mir.rs`; the loop is `root_cuts.rs`: at most 30 cuts per round,
@@ -171,11 +171,13 @@
 //!   2 nodes; lseu 12775 → 1677 nodes, 9.4 → 2.1 s; bell5 12062 → 4281 nodes, 21.7 → 10.8 s;
 //!   p0548 decided in 7.4 s where it stopped at 30 s with a gap of 0.19; flugpl 73 → 87 nodes,
 //!   0.02 s). On the planner's scenes most trees shrink too (the 2-finger block pivot 43 → 35
-//!   nodes, the triangle 9 → 5, the sagittal wall at T = 10 884 → 414, 26.2 → 13.3 s), but on
-//!   the T = 5 scenes the separation's root relaxations and the heavier node QPs cost more than
-//!   they save (the tool pivot 0.14–0.16 → 0.41 s, the tool slide 0.06–0.08 → 0.19 s, medians of
-//!   3), so the planner turns them off (`mico_contact::planner::planner_bnb_settings`;
-//!   BENCHMARKS.md, "c-MIR cuts in `bnb`").
+//!   nodes, the triangle 9 → 5, the sagittal wall at T = 10 884 → 414, 26.2 → 13.3 s). On the
+//!   T = 5 scenes the separation's root relaxations and the heavier node QPs cost more than
+//!   they save, which kept them off the planner until the node QPs over the reduced propagated
+//!   box made that cost small; they now halve the transverse wall's tree at T = 10 (241 → 99
+//!   nodes, about 2.2 → 1.1 s) and every T = 5 scene still decides within 0.17 s
+//!   (`mico_contact::planner::planner_bnb_settings`; BENCHMARKS.md, "c-MIR cuts back on in the
+//!   planner").
 //! - **The final polish after root cuts** (`polish.rs`): cut rows cost the interior-point
 //!   solves accuracy. On the 2-finger triangle with the force and acceleration terms alone the
 //!   search's fixed-integer QP with 30 c-MIR rows returned a point 1.4e-6 (relative) below the

@@ -246,6 +246,13 @@ impl Problem {
         self.c0 + lin + 0.5 * self.quad(x) + self.perspective.objective_correction(x)
     }
 
+    /// True when the objective is the same at every point (no linear or quadratic term): every
+    /// feasible point is then optimal, and its value `c0` is a bound of every node, however
+    /// far below it an interior-point relaxation's inexact value falls.
+    pub fn objective_is_constant(&self) -> bool {
+        self.q.iter().all(|&v| v == 0.0) && self.hess.is_empty()
+    }
+
     /// The same problem with a zero objective (for a search for any feasible point).
     pub fn without_objective(&self) -> Problem {
         let mut p0 = self.clone();

@@ -281,6 +281,14 @@ pub(crate) struct ReducedSizes {
     pub sides: u64,
 }
 
+impl std::ops::AddAssign for ReducedSizes {
+    fn add_assign(&mut self, o: Self) {
+        self.solves += o.solves;
+        self.columns += o.columns;
+        self.sides += o.sides;
+    }
+}
+
 /// One worker's relaxation solver.
 pub(crate) struct Relaxation {
     template: Arc<Template>,
@@ -422,14 +430,19 @@ impl Relaxation {
         });
     }
 
+    /// Solves with the current iteration cap and reads the status (both layouts).
+    fn run(&self, solver: &mut DefaultSolver<f64>) -> QpStatus {
+        self.cap_for_callback.store(self.iteration_cap.unwrap_or(u32::MAX), Ordering::Relaxed);
+        solver.solve();
+        qp_status(solver.solution.status, &self.stopper)
+    }
+
     /// [`Relaxation::solve`] in [`RelaxationMode::Reduce`]: a solver built for this box's open
     /// columns and reachable sides, its point and multipliers mapped back to the model's.
     fn solve_reduced(&mut self, lb: &[f64], ub: &[f64]) -> Result<QpSolution, String> {
         let t = self.template.clone();
         let red = reduce(&t, lb, ub, &self.cone_b, FIX_WIDTH);
-        self.reduced.solves += 1;
-        self.reduced.columns += red.cols.len() as u64;
-        self.reduced.sides += red.sides.len() as u64;
+        self.reduced += ReducedSizes { solves: 1, columns: red.cols.len() as u64, sides: red.sides.len() as u64 };
         if red.cols.is_empty() {
             // every column fixed: the point is the box, and zero multipliers bound it exactly
             // (the bound is its objective; its rows are checked where candidates are)
@@ -447,10 +460,8 @@ impl Relaxation {
                 .map_err(|e| format!("Clarabel setup: {e}"))?;
         self.watch(&mut solver);
         self.builds += 1;
-        self.cap_for_callback.store(self.iteration_cap.unwrap_or(u32::MAX), Ordering::Relaxed);
-        solver.solve();
+        let status = self.run(&mut solver);
         let sol = &solver.solution;
-        let status = qp_status(sol.status, &self.stopper);
         let ray = matches!(status, QpStatus::DualInfeasible { .. });
         let x = red.model_point(&sol.x, ray);
         let (z, y) = red.model_duals(&sol.z, t.sides.len(), self.cone_b.len());
@@ -573,13 +584,12 @@ impl Relaxation {
                 s.update_b(&self.b).map_err(|e| format!("Clarabel update_b: {e}"))?;
             }
         }
-        let Some(solver) = self.solver.as_mut() else {
+        let Some(mut solver) = self.solver.take() else {
             return Err("Clarabel solver missing".into());
         };
-        self.cap_for_callback.store(self.iteration_cap.unwrap_or(u32::MAX), Ordering::Relaxed);
-        solver.solve();
+        let status = self.run(&mut solver);
+        let solver = self.solver.insert(solver);
         let sol = &solver.solution;
-        let status = qp_status(sol.status, &self.stopper);
         let z = if sol.z.len() >= n_sides { sol.z[..n_sides].to_vec() } else { vec![0.0; n_sides] };
         let n_cone_rows = self.cone_b.len();
         let y = if n_cone_rows > 0 && sol.z.len() >= n_cone_rows {

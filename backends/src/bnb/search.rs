@@ -130,6 +130,9 @@ pub(crate) struct Search<'a> {
     adopted: BTreeMap<&'static str, u64>,
     /// When strong branching stopped: nodes done, uninformative children, children.
     strong_stopped: Option<(u64, u64, u64)>,
+    /// The objective's value everywhere when it is a constant
+    /// ([`Problem::objective_is_constant`]), a bound of every node; `-inf` otherwise.
+    objective_floor: f64,
 }
 
 impl<'a> Search<'a> {
@@ -224,6 +227,7 @@ impl<'a> Search<'a> {
             exchange_seen: 0,
             adopted: BTreeMap::new(),
             strong_stopped: None,
+            objective_floor: if p.objective_is_constant() { p.c0 } else { f64::NEG_INFINITY },
         })
     }
 
@@ -291,8 +295,14 @@ impl<'a> Search<'a> {
         self.incumbent.as_ref().map_or(f64::INFINITY, |c| c.value)
     }
 
+    /// The least bound over the open, closed and in-flight nodes and the incumbent; never below
+    /// the objective's constant when the objective is nothing else
+    /// ([`Problem::objective_is_constant`]), so that the first feasible point of a
+    /// feasibility model closes the gap instead of the relaxations' `1e-9`-scale noise around
+    /// the constant keeping it open.
     fn global_bound(&self) -> f64 {
-        self.tree.min_bound().min(self.closed_lb).min(self.in_flight).min(self.inc_value())
+        let least = self.tree.min_bound().min(self.closed_lb).min(self.in_flight).min(self.inc_value());
+        least.max(self.objective_floor)
     }
 
     fn snapshot(&self) -> Snapshot {
@@ -542,12 +552,10 @@ impl<'a> Search<'a> {
         if self.opts.bnb.propagated_qp_box {
             parts.push("over the propagated box (continuous columns included)".to_string());
         }
-        let sizes = self.workers.iter().fold(super::relaxation::ReducedSizes::default(), |mut acc, w| {
-            acc.solves += w.relax.reduced.solves;
-            acc.columns += w.relax.reduced.columns;
-            acc.sides += w.relax.reduced.sides;
-            acc
-        });
+        let mut sizes = super::relaxation::ReducedSizes::default();
+        for w in &self.workers {
+            sizes += w.relax.reduced;
+        }
         if sizes.solves > 0 {
             let per = |v: u64| v as f64 / sizes.solves as f64;
             let total_sides = self.workers.first().map_or(0, |w| w.relax.sides().len());
@@ -788,6 +796,31 @@ mod tests {
         root.bound = 7.0;
         s.process(outcome(root, Verdict::Closed { unresolved: false }, f64::INFINITY));
         assert_eq!(s.global_bound(), 7.0);
+    }
+
+    /// A constant objective bounds every node: a root whose relaxation came out a little below
+    /// the constant (an interior-point solver's accuracy) leaves the global bound at the
+    /// constant, while the same node of a real objective keeps its own bound.
+    #[test]
+    fn a_constant_objective_is_a_bound_of_every_node() {
+        let mut m = Model::new("feasibility");
+        let x = m.add_var(VarSpec::integer(0.0, 10.0).named("x")).unwrap();
+        m.add(mico_dsl::LinearConstraint::leq(2.0 * x, 7.0)).unwrap();
+        m.minimize(3.0).unwrap();
+        let constant = Problem::from_form(&lower(&m, &LowerOptions::default()).unwrap().form, 1e-6).unwrap();
+        assert!(constant.objective_is_constant());
+        let real = problem();
+        assert!(!real.objective_is_constant());
+        let opts = SolveOptions::default();
+        for (p, expected) in [(&constant, 3.0), (&real, 3.0 - 1e-8)] {
+            let mut s =
+                Search::new(p, &opts, p.lb.clone(), p.ub.clone(), Instant::now(), 1.0, RelaxationMode::default())
+                    .unwrap();
+            let mut root = s.tree.pop_batch(1).remove(0);
+            root.bound = 3.0 - 1e-8;
+            s.tree.push(root);
+            assert_eq!(s.global_bound(), expected);
+        }
     }
 
     /// Rounding runs at every node while the incumbent's gap to the global bound (which takes in

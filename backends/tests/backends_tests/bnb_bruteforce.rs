@@ -20,7 +20,11 @@ fn seeded_instance(seed: u64) -> bnb_common::Instance {
 
 /// Solves instance `seed` with `opts` and compares with the enumeration. Returns the status.
 fn check_instance(seed: u64, opts: &SolveOptions) -> Status {
-    let inst = seeded_instance(seed);
+    check_model(seed, &seeded_instance(seed), opts).status
+}
+
+/// [`check_instance`] on a given instance; returns the report.
+fn check_model(seed: u64, inst: &bnb_common::Instance, opts: &SolveOptions) -> mico_backends::SolveReport {
     let m = &inst.model;
     let expected = match lower(m, &LowerOptions::plain()) {
         Ok(l) => enumerate(&l.form).map(|v| l.form.user_objective(v)),
@@ -58,7 +62,30 @@ fn check_instance(seed: u64, opts: &SolveOptions) -> Status {
             );
         }
     }
-    r.status
+    r
+}
+
+/// The same instances as feasibility problems (a constant objective): `bnb` is feasible exactly
+/// where the enumeration is, and an optimal answer's bound is the constant itself, not an
+/// interior-point value a little below it.
+#[test]
+fn constant_objectives_match_enumeration_with_the_constant_as_bound() {
+    let opts = crate::solve_options();
+    let (mut optimal, mut infeasible) = (0, 0);
+    for seed in 0..150u64 {
+        let mut inst = seeded_instance(seed);
+        inst.model.minimize(2.5).unwrap();
+        let r = check_model(seed, &inst, &opts);
+        match r.status {
+            Status::Optimal => {
+                optimal += 1;
+                assert_eq!((r.objective, r.bound), (Some(2.5), Some(2.5)), "seed {seed}: {:?}", r.notes);
+            }
+            Status::Infeasible => infeasible += 1,
+            s => panic!("seed {seed}: {s}"),
+        }
+    }
+    assert!(optimal > 50 && infeasible > 10, "{optimal} optimal, {infeasible} infeasible");
 }
 
 #[test]

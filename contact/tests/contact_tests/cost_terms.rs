@@ -69,3 +69,35 @@ fn empty_repeated_and_unknown_cost_terms_are_errors() {
     // spaces around a name are fine
     assert_eq!(" force ".parse::<CostTerms>().unwrap(), CostTerms { force: true, acceleration: false, margin: false });
 }
+
+/// With no cost term the model is a feasibility problem: the first plan found is optimal. `bnb`
+/// must stop there, with the bound at the objective's constant, rather than branch on the
+/// relaxations' `1e-9`-scale noise around zero (before the constant objective became a bound
+/// of every node it took 4421 nodes and 7.4 s on the triangle pivot and did not close the
+/// block pivot in 20 s; `mico solve … --backend bnb --cost none`, 2026-12-25). The verdict is
+/// HiGHS's as well, and the plan passes the verifier up to the relaxation.
+#[test]
+fn without_cost_terms_the_first_plan_found_closes_the_gap() {
+    let none = CostTerms { force: false, acceleration: false, margin: false };
+    for name in ["triangle_pivot_2f", "block_pivot_2f"] {
+        let scene = load(name);
+        for backend in [BackendKind::Bnb, BackendKind::Highs] {
+            let defaults = PlanOptions::default();
+            let opts = PlanOptions {
+                backend,
+                solve: SolveOptions { time_limit: Some(TIME_LIMIT), ..defaults.solve },
+                formulation: FormulationOptions { cost: none, ..FormulationOptions::default() },
+                ..defaults
+            };
+            let p = plan(&scene, &opts).expect("plan runs");
+            let s = &p.solution;
+            assert_eq!(s.status, Status::Optimal, "{name} on {backend}");
+            assert_eq!(s.objective, Some(0.0), "{name} on {backend}");
+            let v = p.verification.as_ref().expect("a plan is verified");
+            assert!(v.passed_up_to_relaxation(), "{name} on {backend}:\n{v}");
+            if backend == BackendKind::Bnb {
+                assert_eq!(s.bound, Some(0.0), "{name}: the bound is the constant objective");
+            }
+        }
+    }
+}

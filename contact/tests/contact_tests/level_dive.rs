@@ -87,8 +87,14 @@ fn the_last_level_dive_finds_the_rotation_optimum_at_the_root() {
     if !BackendKind::Bnb.is_compiled() {
         return;
     }
-    let settings =
-        |last_level_dive: bool| BnbSettings { last_level_dive, ..mico_contact::planner::planner_bnb_settings() };
+    // the planner's settings without c-MIR cuts: over the cut rows the last-level dive does not
+    // fire on this scene (its incumbents come from the fractional dive and rounding; 3 nodes
+    // with the cuts or without, `mico bench --backends bnb --mir-cuts on|off`, 2026-12-25)
+    let settings = |last_level_dive: bool| BnbSettings {
+        last_level_dive,
+        mir_cuts: false,
+        ..mico_contact::planner::planner_bnb_settings()
+    };
     let on = plan_with_bnb_settings("transverse_rotate_2f", BackendKind::Bnb, settings(true), TIME_LIMIT);
     let off = plan_with_bnb_settings("transverse_rotate_2f", BackendKind::Bnb, settings(false), TIME_LIMIT);
     for (name, p) in [("on", &on), ("off", &off)] {
