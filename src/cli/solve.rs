@@ -33,7 +33,8 @@ pub struct ModelArgs {
     #[arg(long, default_value = "hull", value_parser = parse_mccormick)]
     pub mccormick: McCormickForm,
     /// Cost terms, comma-separated among `force`, `acceleration`, `margin`, each at most once;
-    /// or `none` (no cost: any feasible plan is optimal).
+    /// or `none` (none of the three: with the scene's `environment_force` weight at 0, as in the
+    /// problem set, any feasible plan is optimal).
     #[arg(long, default_value = "force,acceleration,margin")]
     pub cost: CostTerms,
     /// Override the scene's number of McCormick pieces (1 to 64).

@@ -795,7 +795,8 @@ fn implied_bound_cuts_are_off_by_default_and_keep_the_optimum() {
         return;
     }
     // the 2-finger triangle: the cuts the root relaxation violates shrink its tree (3 nodes
-    // against 9 in a release build; BENCHMARKS.md, "Coefficient tightening")
+    // against 9 in a release build without c-MIR cuts, BENCHMARKS.md, "Coefficient tightening";
+    // 3 against 5 with them, the default since 2026-12-25)
     let (note, nodes, on_nodes) =
         check_bnb_off_by_default_flag("triangle_pivot_2f", "implied-bound-cuts", "implied-bound cuts: ");
     assert!(note_word(&note, 4) > 0, "cuts added: {note}");

@@ -161,13 +161,13 @@
 //!   (the tool pivot 17 → 23 nodes, 0.14 → 0.41 s; the transverse wall 441 → 682), so it is off
 //!   (BENCHMARKS.md, "Coefficient tightening").
 //! - **c-MIR cuts at the root** ([`crate::BnbSettings::mir_cuts`], on by default, and on the
-//!   planner since 2026-12-25): rows aggregated along continuous columns strictly inside their bounds (simple,
-//!   or variable bounds `x ≤ u₀ + (u₁ − u₀)·z` from root probing), each continuous column
+//!   planner since 2026-12-25): rows aggregated along continuous columns strictly inside their
+//!   bounds (simple, or variable bounds `x ≤ u₀ + (u₁ − u₀)·z` from root probing), each continuous column
 //!   replaced by the nearer of those bounds, then complemented mixed-integer rounding with the
 //!   best of a few divisors (`mir.rs`; the loop is `root_cuts.rs`: at most 30 cuts per round,
 //!   at most 6 rounds, until a round raises the root value by under 0.1%). Coefficients that
 //!   aggregation cancelled to rounding noise are relaxed away with their bounds, never rounded.
-//!   On MIPLIB every tree shrinks or stays (`bnb` alone, release build, one run each: egout 46 →
+//!   On MIPLIB every tree but flugpl's shrinks or stays (`bnb` alone, release build, one run each: egout 46 →
 //!   2 nodes; lseu 12775 → 1677 nodes, 9.4 → 2.1 s; bell5 12062 → 4281 nodes, 21.7 → 10.8 s;
 //!   p0548 decided in 7.4 s where it stopped at 30 s with a gap of 0.19; flugpl 73 → 87 nodes,
 //!   0.02 s). On the planner's scenes most trees shrink too (the 2-finger block pivot 43 → 35
@@ -185,7 +185,7 @@
 //!   1.1e-9. So when the root added cuts, the incumbent's assignment is solved once more over
 //!   the model's rows alone (Clarabel's iterative refinement on), and that point is reported when
 //!   it passes the model's check: there 0.0553807356 → 0.0553808131, above HiGHS's bound
-//!   0.0553807997. It is one QP per solve, none without cuts (the planner's default), and it
+//!   0.0553807997. It is one QP per solve, none without cuts (e.g. `--mir-cuts off`), and it
 //!   does not run after the time limit. The bound is the search's: the gap may widen by the
 //!   polish, never hide.
 //! - **Redundant row sides dropped from the node QPs** ([`crate::BnbSettings::drop_redundant_rows`],

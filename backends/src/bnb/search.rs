@@ -5,7 +5,8 @@
 //! bounds of every node closed without a proof of infeasibility (by its bound, at a leaf, or
 //! unresolved), capped at the incumbent. Every term is a valid lower bound on the optimum of its
 //! part of the tree, so the minimum is a valid lower bound on the problem's optimum, whatever
-//! tolerance was used to close nodes.
+//! tolerance was used to close nodes. A constant objective is a bound of every node by itself,
+//! so the global bound never falls below it (the relaxations' values may, by their accuracy).
 //!
 //! **Pruning.** A node is closed when its bound is at least `incumbent − max(abs_gap,
 //! rel_gap·|incumbent|)` (see [`super::evaluate::Tolerances`]); the search stops as optimal as
@@ -86,7 +87,8 @@ pub(crate) struct SearchResult {
     pub end: End,
     /// Best point.
     pub incumbent: Option<Candidate>,
-    /// Global bound (minimisation form), `−inf` when none.
+    /// Global bound (minimisation form), `−inf` when none (the constant when the objective is
+    /// one).
     pub bound: f64,
     /// Nodes evaluated.
     pub nodes: u64,

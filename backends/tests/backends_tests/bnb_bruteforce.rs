@@ -74,7 +74,12 @@ fn constant_objectives_match_enumeration_with_the_constant_as_bound() {
     let (mut optimal, mut infeasible) = (0, 0);
     for seed in 0..150u64 {
         let mut inst = seeded_instance(seed);
-        inst.model.minimize(2.5).unwrap();
+        // both senses, so that the constant's sign in the minimisation form is exercised
+        if seed % 2 == 0 {
+            inst.model.minimize(2.5).unwrap();
+        } else {
+            inst.model.maximize(2.5).unwrap();
+        }
         let r = check_model(seed, &inst, &opts);
         match r.status {
             Status::Optimal => {

@@ -135,7 +135,8 @@ impl std::fmt::Display for CostTerms {
 impl std::str::FromStr for CostTerms {
     type Err = String;
     /// A comma-separated list of `force`, `acceleration`, `margin` (e.g. `force,margin`), each
-    /// at most once; or `none` (no cost: any feasible plan is optimal).
+    /// at most once; or `none` (none of the three; the scene's `environment_force` term is not
+    /// one of them, and with its weight at 0 any feasible plan is optimal).
     fn from_str(s: &str) -> Result<Self, String> {
         let mut t = CostTerms { force: false, acceleration: false, margin: false };
         if s.trim() == "none" {

@@ -17,8 +17,8 @@ use std::time::Duration;
 /// without; the limit only keeps a stuck solve from stalling the tests.
 const TIME_LIMIT: Duration = Duration::from_secs(60);
 
-/// The library's `bnb` settings with the level dive on or off, and without c-MIR cuts (as on the
-/// planner): the cuts take the lift's root relaxation to within 3e-5 of the optimum, so that a
+/// The library's `bnb` settings with the level dive on or off, and without c-MIR cuts (on in the
+/// library and, since 2026-12-25, on the planner): the cuts take the lift's root relaxation to within 3e-5 of the optimum, so that a
 /// rounding of the root point can decide it before the level dive runs (BENCHMARKS.md, "c-MIR
 /// cuts in `bnb`"), and this test is about the level dive.
 fn solve(backend: BackendKind, level_dive: bool) -> Plan {
