@@ -25,6 +25,12 @@ fn json(path: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
 
+/// `bnb`'s default thread count on a scene, as the README states it: the machine's cores, up
+/// to 2 (written out here rather than taken from the CLI, so that the tests check the rule).
+fn default_bnb_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get().min(2))
+}
+
 #[test]
 fn mps_solves_small_mip_on_every_backend_and_writes_json() {
     for backend in mico::backends::BackendKind::compiled() {
@@ -260,8 +266,7 @@ fn solve_runs_bnb_by_default_and_races_on_request() {
     assert_eq!(field(&out, "backend"), expected, "{out}");
     assert!(field(&out, "race").is_empty(), "{out}");
     if expected == "bnb" {
-        let cores = std::thread::available_parallelism().map_or(1, |n| n.get().min(2));
-        assert_eq!(field(&out, "threads"), format!("{cores} per backend"), "{out}");
+        assert_eq!(field(&out, "threads"), format!("{} per backend", default_bnb_threads()), "{out}");
         assert_eq!(field(&run(&["--threads", "1"]), "threads"), "1 per backend", "--threads 1");
     }
     if compiled.len() < 2 {
@@ -855,8 +860,8 @@ fn bench_takes_the_gap_and_threads_of_solve_and_checks_them_first() {
     // the defaults are solve's
     let o = mico(&["bench", "--only", "block_lift_1f", "--repeat", "1", "--backends", "bnb"]);
     let table = String::from_utf8_lossy(&o.stdout);
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get().min(2));
-    let defaults = format!("relative gap 1e-4, thread(s) per backend as `mico solve`'s defaults (bnb {cores})");
+    let defaults =
+        format!("relative gap 1e-4, thread(s) per backend as `mico solve`'s defaults (bnb {})", default_bnb_threads());
     assert!(table.contains(&defaults), "{table}");
     for (flag, value, expected) in [("--gap", "1.5", "[0, 1)"), ("--threads", "0", "between 1 and 256")] {
         let err = fails(&["bench", "--only", "block_lift_1f", flag, value]);
