@@ -151,12 +151,12 @@ pub struct BnbSettings {
     /// no T = 5 scene crosses under 0.2 s (BENCHMARKS.md, "Coefficient tightening").
     pub implied_bound_cuts: bool,
     /// Add complemented mixed-integer rounding (c-MIR) cuts at the root: rows aggregated along
-    /// continuous columns that sit strictly inside their bounds, bounds substituted, rounded
-    /// with the best of a few divisors (see the backend's documentation). At most 30 per
-    /// round for at most 6 rounds, stopping when a round raises the root value by under 0.1%.
-    /// On by default: on the MIPLIB instances of `tests/data` every tree but flugpl's shrinks or stays (egout
-    /// 46 → 2 nodes, lseu 12775 → 1677, bell5 12062 → 4281, p0548 decided in 7.4 s instead of
-    /// undecided at 30 s, flugpl 73 → 87). The planner keeps them on
+    /// continuous columns that sit strictly inside their bounds, bounds substituted, rounded with
+    /// the best of a few divisors (see the backend's documentation). At most 30 per round for at
+    /// most 6 rounds, stopping when a round raises the root value by under 0.1%. On by default: on
+    /// the MIPLIB instances of `tests/data` every tree but flugpl's shrinks or stays (egout 46 → 2
+    /// nodes, lseu 12775 → 1677, bell5 12062 → 4281, p0548 decided in 7.4 s instead of undecided at
+    /// 30 s, flugpl 73 → 87). The planner keeps them on
     /// (`mico_contact::planner::planner_bnb_settings`: they halve the transverse wall's tree at
     /// T = 10 and cost each T = 5 scene of the problem set at most 0.09 s).
     pub mir_cuts: bool,

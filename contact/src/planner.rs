@@ -74,25 +74,24 @@ impl Default for PlanOptions {
 /// in all against 8.31 s with strong branching stopped adaptively (medians of 5, interleaved;
 /// BENCHMARKS.md, "Strong branching on the planner").
 ///
-/// The c-MIR cuts stay on, as in the library. When they were added (2026-12-24) they shrank most
-/// of the planner's trees but cost the T = 5 scenes more than they saved (the tool pivot
-/// 0.14–0.16 s → 0.41 s), and the planner turned them off. Over the node QPs described below,
-/// their cost on the T = 5 scenes is small, and on the T = 10 transverse wall they more than halve the tree
-/// (241 → 99 nodes, 2.19–2.23 s → 1.10–1.14 s; the sagittal wall 139 → 135 nodes, 1.44–1.49 s
-/// → 1.50–1.59 s), while every T = 5 scene still decides in at most 0.17 s (the 2-finger
-/// rotation 0.12 → 0.13–0.17 s, the tool pivot 0.06–0.07 → 0.15 s); `mico bench --backends bnb
-/// --repeat 5 --mir-cuts on|off`, two interleaved runs each, 2026-12-25 (BENCHMARKS.md, "c-MIR
-/// cuts back on in the planner").
+/// The c-MIR cuts stay on, as in the library. When they were added (2026-12-24) they shrank most of
+/// the planner's trees but cost the T = 5 scenes more than they saved (the tool pivot 0.14–0.16 s →
+/// 0.41 s), and the planner turned them off. Over the node QPs described below, their cost on the
+/// T = 5 scenes is small, and on the T = 10 transverse wall they more than halve the tree (241 →
+/// 99 nodes, 2.19–2.23 s → 1.10–1.14 s; the sagittal wall 139 → 135 nodes, 1.44–1.49 s →
+/// 1.50–1.59 s), while every T = 5 scene still decides in at most 0.17 s (the 2-finger rotation
+/// 0.12 → 0.13–0.17 s, the tool pivot 0.06–0.07 → 0.15 s); `mico bench --backends bnb --repeat 5
+/// --mir-cuts on|off`, two interleaved runs each, 2026-12-25 (BENCHMARKS.md, "c-MIR cuts back on in
+/// the planner").
 ///
-/// Deep in a contact tree most facet and region binaries are fixed, and with them the forces,
-/// lever arms and big-M rows they switch. The propagated box (`BnbSettings::propagated_qp_box`)
-/// gives the node QPs the bounds root probing derived for the continuous columns, and the
-/// reduction (`BnbSettings::node_reduction`) leaves the fixed columns and the big-M sides they
-/// loosen out of the QP: on the T = 10 wall scenes about 40% of the row sides. Together they take
-/// the transverse wall from 349 to 241 nodes and the sagittal wall from 170 to 139 (without
-/// c-MIR cuts, the default of the time), and 2.31 →
-/// 1.65 s and 1.38 → 1.16 s (`mico solve`, medians of 5, interleaved, 2026-12-25; BENCHMARKS.md,
-/// "Node QPs over the propagated box, reduced").
+/// Deep in a contact tree most facet and region binaries are fixed, and with them the forces, lever
+/// arms and big-M rows they switch. The propagated box (`BnbSettings::propagated_qp_box`) gives the
+/// node QPs the bounds root probing derived for the continuous columns, and the reduction
+/// (`BnbSettings::node_reduction`) leaves the fixed columns and the big-M sides they loosen out of
+/// the QP: on the T = 10 wall scenes about 40% of the row sides. Together they take the transverse
+/// wall from 349 to 241 nodes and the sagittal wall from 170 to 139 (without c-MIR cuts, the
+/// default of the time), and 2.31 → 1.65 s and 1.38 → 1.16 s (`mico solve`, medians of 5,
+/// interleaved, 2026-12-25; BENCHMARKS.md, "Node QPs over the propagated box, reduced").
 pub fn planner_bnb_settings() -> BnbSettings {
     BnbSettings {
         strong_branching_candidates: 0,

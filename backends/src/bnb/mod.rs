@@ -162,20 +162,20 @@
 //!   (BENCHMARKS.md, "Coefficient tightening").
 //! - **c-MIR cuts at the root** ([`crate::BnbSettings::mir_cuts`], on by default, and on the
 //!   planner since 2026-12-25): rows aggregated along continuous columns strictly inside their
-//!   bounds (simple, or variable bounds `x ≤ u₀ + (u₁ − u₀)·z` from root probing), each continuous column
-//!   replaced by the nearer of those bounds, then complemented mixed-integer rounding with the
-//!   best of a few divisors (`mir.rs`; the loop is `root_cuts.rs`: at most 30 cuts per round,
+//!   bounds (simple, or variable bounds `x ≤ u₀ + (u₁ − u₀)·z` from root probing), each continuous
+//!   column replaced by the nearer of those bounds, then complemented mixed-integer rounding with
+//!   the best of a few divisors (`mir.rs`; the loop is `root_cuts.rs`: at most 30 cuts per round,
 //!   at most 6 rounds, until a round raises the root value by under 0.1%). Coefficients that
-//!   aggregation cancelled to rounding noise are relaxed away with their bounds, never rounded.
-//!   On MIPLIB every tree but flugpl's shrinks or stays (`bnb` alone, release build, one run each: egout 46 →
-//!   2 nodes; lseu 12775 → 1677 nodes, 9.4 → 2.1 s; bell5 12062 → 4281 nodes, 21.7 → 10.8 s;
-//!   p0548 decided in 7.4 s where it stopped at 30 s with a gap of 0.19; flugpl 73 → 87 nodes,
-//!   0.02 s). On the planner's scenes most trees shrink too (the 2-finger block pivot 43 → 35
-//!   nodes, the triangle 9 → 5, the sagittal wall at T = 10 884 → 414, 26.2 → 13.3 s). On the
-//!   T = 5 scenes the separation's root relaxations and the heavier node QPs cost more than
-//!   they save, which kept them off the planner until the node QPs over the reduced propagated
-//!   box made that cost small; they now halve the transverse wall's tree at T = 10 (241 → 99
-//!   nodes, about 2.2 → 1.1 s) and every T = 5 scene still decides within 0.17 s
+//!   aggregation cancelled to rounding noise are relaxed away with their bounds, never rounded. On
+//!   MIPLIB every tree but flugpl's shrinks or stays (`bnb` alone, release build, one run each:
+//!   egout 46 → 2 nodes; lseu 12775 → 1677 nodes, 9.4 → 2.1 s; bell5 12062 → 4281 nodes, 21.7 →
+//!   10.8 s; p0548 decided in 7.4 s where it stopped at 30 s with a gap of 0.19; flugpl 73 → 87
+//!   nodes, 0.02 s). On the planner's scenes most trees shrink too (the 2-finger block pivot 43 →
+//!   35 nodes, the triangle 9 → 5, the sagittal wall at T = 10 884 → 414, 26.2 → 13.3 s). On the
+//!   T = 5 scenes the separation's root relaxations and the heavier node QPs cost more than they
+//!   save, which kept them off the planner until the node QPs over the reduced propagated box made
+//!   that cost small; they now halve the transverse wall's tree at T = 10 (241 → 99 nodes, about
+//!   2.2 → 1.1 s) and every T = 5 scene still decides within 0.17 s
 //!   (`mico_contact::planner::planner_bnb_settings`; BENCHMARKS.md, "c-MIR cuts back on in the
 //!   planner").
 //! - **The final polish after root cuts** (`polish.rs`): cut rows cost the interior-point
@@ -201,16 +201,16 @@
 //! - **Node QPs over the propagated box, reduced** ([`crate::BnbSettings::propagated_qp_box`],
 //!   [`crate::BnbSettings::node_reduction`]; off in the library, on in the planner). The first
 //!   gives continuous columns the node's propagated bounds, root probing's among them (valid at
-//!   integer points only, so a tighter relaxation); the second builds each node's QP over its
-//!   open columns and the sides its box can reach (`node_reduction.rs`), a fresh solver per
-//!   node. On the planner's T = 10 wall scenes the box takes the trees from 349 to 241 and from
-//!   170 to 139 nodes, and the reduction then saves 18% of the time on the same trees (about 40%
-//!   of the row sides and 20% of the columns left out on average); together 2.31 → 1.65 s and
-//!   1.38 → 1.16 s (`mico solve`, medians of 5, interleaved, 2026-12-25). Off in the library: where a node QP's optimum is
-//!   not unique the interior-point point depends on the sides left out, and on a generated 10×5
-//!   region instance most-fractional branching took 277,863 nodes instead of 259 with the
-//!   reduction (pseudocost branching 393 → 496; BENCHMARKS.md, "Node QPs over the propagated box,
-//!   reduced").
+//!   integer points only, so a tighter relaxation); the second builds each node's QP over its open
+//!   columns and the sides its box can reach (`node_reduction.rs`), a fresh solver per node. On the
+//!   planner's T = 10 wall scenes the box takes the trees from 349 to 241 and from 170 to 139
+//!   nodes, and the reduction then saves 18% of the time on the same trees (about 40% of the row
+//!   sides and 20% of the columns left out on average); together 2.31 → 1.65 s and 1.38 → 1.16 s
+//!   (`mico solve`, medians of 5, interleaved, 2026-12-25). Off in the library: where a node QP's
+//!   optimum is not unique the interior-point point depends on the sides left out, and on a
+//!   generated 10×5 region instance most-fractional branching took 277,863 nodes instead of 259
+//!   with the reduction (pseudocost branching 393 → 496; BENCHMARKS.md, "Node QPs over the
+//!   propagated box, reduced").
 //! - **Strong-branching children capped at 8 interior-point iterations**
 //!   ([`crate::BnbSettings::strong_branching_iterations`]): the bound formula holds for any
 //!   iterate's multipliers, so a capped child is only ranked by a weaker bound. Strong branching

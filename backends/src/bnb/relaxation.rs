@@ -23,9 +23,9 @@
 //! A [`RelaxationMode::Rebuild`] mode builds a fresh solver for every solve instead; it exists to
 //! measure what the in-place update saves (see the crate's benches and the backend notes).
 //! [`RelaxationMode::Reduce`] (the backend's mode when [`crate::BnbSettings::node_reduction`] is
-//! on, as in the planner) builds a fresh solver too, over the node's open columns and reachable sides only
-//! ([`super::node_reduction`]): deep in the tree that QP is so much smaller that it pays for the
-//! setup the in-place update saves.
+//! on, as in the planner) builds a fresh solver too, over the node's open columns and reachable
+//! sides only ([`super::node_reduction`]): deep in the tree that QP is so much smaller that it
+//! pays for the setup the in-place update saves.
 
 use super::node_reduction::reduce;
 use super::perspective::{cone_rhs, Perspective};
@@ -270,6 +270,20 @@ fn qp_status(status: SolverStatus, stopper: &Stopper) -> QpStatus {
     }
 }
 
+/// Solves with the iteration cap `cap` (published to the termination callback through
+/// `callback_cap`) and reads the status; shared by both layouts of [`Relaxation::solve`]. A free
+/// function so that it borrows the relaxation's fields beside its solver.
+fn run_capped(
+    solver: &mut DefaultSolver<f64>,
+    callback_cap: &AtomicU32,
+    cap: Option<u32>,
+    stopper: &Stopper,
+) -> QpStatus {
+    callback_cap.store(cap.unwrap_or(u32::MAX), Ordering::Relaxed);
+    solver.solve();
+    qp_status(solver.solution.status, stopper)
+}
+
 /// Sizes of the reduced QPs a worker solved ([`RelaxationMode::Reduce`]).
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct ReducedSizes {
@@ -430,13 +444,6 @@ impl Relaxation {
         });
     }
 
-    /// Solves with the current iteration cap and reads the status (both layouts).
-    fn run(&self, solver: &mut DefaultSolver<f64>) -> QpStatus {
-        self.cap_for_callback.store(self.iteration_cap.unwrap_or(u32::MAX), Ordering::Relaxed);
-        solver.solve();
-        qp_status(solver.solution.status, &self.stopper)
-    }
-
     /// [`Relaxation::solve`] in [`RelaxationMode::Reduce`]: a solver built for this box's open
     /// columns and reachable sides, its point and multipliers mapped back to the model's.
     fn solve_reduced(&mut self, lb: &[f64], ub: &[f64]) -> Result<QpSolution, String> {
@@ -460,7 +467,7 @@ impl Relaxation {
                 .map_err(|e| format!("Clarabel setup: {e}"))?;
         self.watch(&mut solver);
         self.builds += 1;
-        let status = self.run(&mut solver);
+        let status = run_capped(&mut solver, &self.cap_for_callback, self.iteration_cap, &self.stopper);
         let sol = &solver.solution;
         let ray = matches!(status, QpStatus::DualInfeasible { .. });
         let x = red.model_point(&sol.x, ray);
@@ -584,11 +591,10 @@ impl Relaxation {
                 s.update_b(&self.b).map_err(|e| format!("Clarabel update_b: {e}"))?;
             }
         }
-        let Some(mut solver) = self.solver.take() else {
+        let Some(solver) = self.solver.as_mut() else {
             return Err("Clarabel solver missing".into());
         };
-        let status = self.run(&mut solver);
-        let solver = self.solver.insert(solver);
+        let status = run_capped(solver, &self.cap_for_callback, self.iteration_cap, &self.stopper);
         let sol = &solver.solution;
         let z = if sol.z.len() >= n_sides { sol.z[..n_sides].to_vec() } else { vec![0.0; n_sides] };
         let n_cone_rows = self.cone_b.len();

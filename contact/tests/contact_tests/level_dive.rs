@@ -18,9 +18,9 @@ use std::time::Duration;
 const TIME_LIMIT: Duration = Duration::from_secs(60);
 
 /// The library's `bnb` settings with the level dive on or off, and without c-MIR cuts (on in the
-/// library and, since 2026-12-25, on the planner): the cuts take the lift's root relaxation to within 3e-5 of the optimum, so that a
-/// rounding of the root point can decide it before the level dive runs (BENCHMARKS.md, "c-MIR
-/// cuts in `bnb`"), and this test is about the level dive.
+/// library and, since 2026-12-25, on the planner): the cuts take the lift's root relaxation to
+/// within 3e-5 of the optimum, so that a rounding of the root point can decide it before the level
+/// dive runs (BENCHMARKS.md, "c-MIR cuts in `bnb`"), and this test is about the level dive.
 fn solve(backend: BackendKind, level_dive: bool) -> Plan {
     let bnb = BnbSettings { level_dive, mir_cuts: false, ..BnbSettings::default() };
     plan_with_bnb_settings("block_lift_2f", backend, bnb, TIME_LIMIT)
